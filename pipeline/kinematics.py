@@ -1,0 +1,240 @@
+"""Batched forward kinematics of a hand, read from a MultibodyPlant.
+
+Joint axes and the fixed transforms between bodies are taken from the plant itself (never typed
+again), so the same code serves every hand a description names. Wrist poses X_WH (n, 4, 4) and
+actuated joint values (n, n_actuated) give the poses of every hand body X_WB (n, B, 4, 4), with the
+coupled joints following their drivers.
+"""
+
+import dataclasses
+import time
+
+import numpy as np
+
+from pipeline.errors import UserError
+from pipeline.hand import HandDescription
+
+
+def _as_matrix(X) -> np.ndarray:
+    return np.asarray(X.GetAsMatrix4(), dtype=float)
+
+
+def rotation_about(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    """Returns rotation matrices (n, 3, 3) about a unit `axis` (3,) by `angle` (n,) radians."""
+    x, y, z = axis
+    K = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+    s = np.sin(angle)[:, None, None]
+    c = np.cos(angle)[:, None, None]
+    return np.eye(3) + s * K + (1.0 - c) * (K @ K)
+
+
+@dataclasses.dataclass
+class _Step:
+    body: str  # child body name
+    parent: int  # index into the body list, -1 for the base
+    X_PF: np.ndarray  # (4, 4) joint's parent frame in the parent body
+    X_MC: np.ndarray  # (4, 4) child body in the joint's child frame
+    axis: np.ndarray | None  # (3,) revolute axis in F (= M at zero), None for a weld
+    column: int  # column of the full joint vector, -1 for a weld
+
+
+class HandKinematics:
+    """Forward kinematics of a hand, batched over candidates.
+
+    Attributes:
+        body_names: the hand's bodies in topological order, the base first (B of them).
+        link_indices: (L,) indices into body_names of the description's links H_i.
+        joint_names: every hand joint driven by a column of `full_joints` (actuated, then coupled).
+        lower, upper: (n_actuated,) joint limits of the actuated joints, radians.
+    """
+
+    def __init__(self, plant, model, hand: HandDescription):
+        from pydrake.multibody.tree import RevoluteJoint, WeldJoint
+
+        self.hand = hand
+        act = list(hand.actuated_joints)
+        coupled = {c.joint: c for c in hand.coupled_joints}
+        self.joint_names = act + list(coupled)
+        # Coupling as a linear map: full = actuated @ C.T + offset.
+        n_act, n_full = len(act), len(self.joint_names)
+        self._C = np.zeros((n_full, n_act))
+        self._offset = np.zeros(n_full)
+        self._C[:n_act, :n_act] = np.eye(n_act)
+        for k, c in enumerate(coupled.values()):
+            self._C[n_act + k, act.index(c.follows)] = c.multiplier
+            self._offset[n_act + k] = c.offset
+
+        base = plant.GetBodyByName(hand.base_link, model)
+        joints_by_child = {}
+        for j in plant.GetJointIndices(model):
+            joint = plant.get_joint(j)
+            joints_by_child[joint.child_body().index()] = joint
+        self.body_names = [base.name()]
+        index_of = {base.index(): 0}
+        self._steps: list[_Step] = []
+        # Breadth-first from the base so that every parent precedes its children.
+        frontier = [base.index()]
+        while frontier:
+            parent_index = frontier.pop(0)
+            for child_index, joint in sorted(joints_by_child.items(), key=lambda kv: int(kv[0])):
+                if joint.parent_body().index() != parent_index or child_index in index_of:
+                    continue
+                X_PF = _as_matrix(joint.frame_on_parent().GetFixedPoseInBodyFrame())
+                X_CM = _as_matrix(joint.frame_on_child().GetFixedPoseInBodyFrame())
+                X_MC = np.linalg.inv(X_CM)
+                name = joint.name()
+                if isinstance(joint, RevoluteJoint):
+                    if name not in self.joint_names:
+                        raise UserError(
+                            f"hand {hand.id}: joint {name} is neither actuated nor coupled in the description"
+                        )
+                    axis, column = np.asarray(joint.revolute_axis(), float), self.joint_names.index(name)
+                elif isinstance(joint, WeldJoint):
+                    X_PF = X_PF @ _as_matrix(joint.X_FM())
+                    axis, column = None, -1
+                else:
+                    raise UserError(f"hand {hand.id}: joint {name} of type {joint.type_name()} is not supported")
+                index_of[child_index] = len(self.body_names)
+                self.body_names.append(plant.get_body(child_index).name())
+                self._steps.append(_Step(self.body_names[-1], index_of[parent_index], X_PF, X_MC, axis, column))
+                frontier.append(child_index)
+        missing = [n for n in hand.links if n not in self.body_names]
+        if missing:
+            raise UserError(f"hand {hand.id}: links not reached from {hand.base_link}: {', '.join(missing)}")
+        self.link_indices = np.array([self.body_names.index(n) for n in hand.links])
+        lower, upper = [], []
+        for name in act:
+            joint = plant.GetJointByName(name, model)
+            lo, hi = joint.position_lower_limits()[0], joint.position_upper_limits()[0]
+            if name in hand.joint_limits:
+                lo, hi = max(lo, hand.joint_limits[name][0]), min(hi, hand.joint_limits[name][1])
+            lower.append(lo)
+            upper.append(hi)
+        self.lower, self.upper = np.array(lower), np.array(upper)
+
+    @property
+    def n_actuated(self) -> int:
+        return len(self.hand.actuated_joints)
+
+    @property
+    def n_bodies(self) -> int:
+        return len(self.body_names)
+
+    def full_joints(self, q: np.ndarray) -> np.ndarray:
+        """Returns every driven joint (n, n_full) of actuated values q (n, n_actuated), coupling applied."""
+        return q @ self._C.T + self._offset
+
+    def clamp(self, q: np.ndarray) -> np.ndarray:
+        """Returns actuated values (n, n_actuated) clipped to the joint limits."""
+        return np.clip(q, self.lower, self.upper)
+
+    def forward(self, X_WH: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """Returns X_WB: (n, B, 4, 4) poses in world of every hand body, in body_names order.
+
+        X_WH: (n, 4, 4) poses of the hand-base frame in world; q: (n, n_actuated) actuated joints.
+        """
+        X_WH = np.asarray(X_WH, float)
+        q = np.atleast_2d(np.asarray(q, float))
+        n = X_WH.shape[0]
+        if q.shape != (n, self.n_actuated):
+            raise ValueError(f"q has shape {q.shape}, expected ({n}, {self.n_actuated})")
+        full = self.full_joints(q)
+        out = np.empty((n, self.n_bodies, 4, 4))
+        out[:, 0] = X_WH
+        for k, step in enumerate(self._steps, start=1):
+            X_WF = out[:, step.parent] @ step.X_PF
+            if step.axis is None:
+                out[:, k] = X_WF @ step.X_MC
+                continue
+            R = rotation_about(step.axis, full[:, step.column])
+            X_FC = np.empty((n, 4, 4))
+            X_FC[:, :3, :3] = R @ step.X_MC[:3, :3]
+            X_FC[:, :3, 3] = R @ step.X_MC[:3, 3]
+            X_FC[:, 3] = (0.0, 0.0, 0.0, 1.0)
+            out[:, k] = X_WF @ X_FC
+        return out
+
+    def links(self, X_WH: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """Returns X_WL: (n, L, 4, 4) poses in world of the description's links H_i."""
+        return self.forward(X_WH, q)[:, self.link_indices]
+
+
+def make_hand_plant(hand: HandDescription):
+    """Returns (plant, model) of the hand alone, its base a free body; finalised, continuous time."""
+    from pydrake.multibody.plant import MultibodyPlant
+
+    from pipeline.hand import check_against_plant
+    from pipeline.paths import make_parser
+
+    plant = MultibodyPlant(0.0)
+    (model,) = make_parser(plant).AddModels(url=hand.model_url)
+    check_against_plant(hand, plant, model)
+    plant.Finalize()
+    return plant, model
+
+
+def drake_link_poses(plant, model, hand: HandDescription, body_names, X_WH: np.ndarray, q: np.ndarray):
+    """Returns X_WB (n, B, 4, 4) by Drake's own CalcRelativeTransform, one configuration at a time.
+
+    The reference that HandKinematics is tested and benchmarked against: a plain loop over Drake.
+    """
+    from pydrake.math import RigidTransform
+
+    context = plant.CreateDefaultContext()
+    base = plant.GetBodyByName(hand.base_link, model)
+    joints = [plant.GetJointByName(n, model) for n in hand.actuated_joints]
+    coupled = [(plant.GetJointByName(c.joint, model), hand.actuated_joints.index(c.follows), c) for c in hand.coupled_joints]
+    frames = [plant.GetBodyByName(n, model).body_frame() for n in body_names]
+    world = plant.world_frame()
+    out = np.empty((len(X_WH), len(frames), 4, 4))
+    for i in range(len(X_WH)):
+        plant.SetFreeBodyPose(context, base, RigidTransform(X_WH[i]))
+        for joint, value in zip(joints, q[i]):
+            joint.set_angle(context, value)
+        for joint, k, c in coupled:
+            joint.set_angle(context, c.multiplier * q[i, k] + c.offset)
+        for b, frame in enumerate(frames):
+            out[i, b] = plant.CalcRelativeTransform(context, world, frame).GetAsMatrix4()
+    return out
+
+
+def random_configurations(kin: HandKinematics, n: int, rng: np.random.Generator):
+    """Returns (X_WH (n, 4, 4), q (n, n_actuated)): random wrist poses near the origin, joints within limits."""
+    from scipy.spatial.transform import Rotation
+
+    X_WH = np.tile(np.eye(4), (n, 1, 1))
+    X_WH[:, :3, :3] = Rotation.random(n, random_state=rng).as_matrix()
+    X_WH[:, :3, 3] = rng.uniform(-0.5, 0.5, (n, 3))
+    q = rng.uniform(kin.lower, kin.upper, (n, kin.n_actuated))
+    return X_WH, q
+
+
+def benchmark_fk(hand: HandDescription, n: int = 1000, n_drake: int = 200, repeats: int = 5, seed: int = 0) -> dict:
+    """Times HandKinematics.forward on n configurations against a loop over Drake, side by side.
+
+    Returns {"n", "vectorised_configs_per_s", "drake_loop_configs_per_s", "ratio", "max_abs_error"}.
+    The Drake loop runs n_drake configurations and is scaled per configuration.
+    """
+    plant, model = make_hand_plant(hand)
+    kin = HandKinematics(plant, model, hand)
+    rng = np.random.default_rng(seed)
+    X_WH, q = random_configurations(kin, n, rng)
+    vec_times, drake_times = [], []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        ours = kin.forward(X_WH, q)
+        vec_times.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        ref = drake_link_poses(plant, model, hand, kin.body_names, X_WH[:n_drake], q[:n_drake])
+        drake_times.append(time.perf_counter() - t0)
+    vec_rate = n / float(np.median(vec_times))
+    drake_rate = n_drake / float(np.median(drake_times))
+    return {
+        "hand": hand.id,
+        "n": n,
+        "bodies": kin.n_bodies,
+        "vectorised_configs_per_s": vec_rate,
+        "drake_loop_configs_per_s": drake_rate,
+        "ratio": vec_rate / drake_rate,
+        "max_abs_error": float(np.abs(ours[:n_drake] - ref).max()),
+    }

@@ -1,0 +1,108 @@
+"""The typed scenario: one YAML file describes a run, and a string of YAML may be laid over it.
+
+Loaded with Drake's yaml_load_typed, which rejects unknown keys, as Drake's own tools do
+(examples/hardware_sim). Every parameter of a run lives here, not in code.
+"""
+
+import dataclasses
+from pathlib import Path
+
+from pydrake.common.yaml import yaml_load_typed
+from pydrake.multibody.plant import MultibodyPlantConfig
+
+from pipeline.errors import UserError
+from pipeline.paths import models_dir
+
+
+def _plant_config() -> MultibodyPlantConfig:
+    # Point contact with SAP: the combination that simulates a hand closing on and lifting an
+    # object faster than real time here (hydroelastic is several times slower), and the one that
+    # honours the hand's coupler constraints.
+    return MultibodyPlantConfig(
+        time_step=0.002,
+        contact_model="point",
+        discrete_contact_approximation="sap",
+        penetration_allowance=0.001,
+    )
+
+
+@dataclasses.dataclass
+class SimulationConfig:
+    # Drake's plant settings: time step, contact model, discrete contact approximation.
+    plant: MultibodyPlantConfig = dataclasses.field(default_factory=_plant_config)
+    # Coulomb friction (static = dynamic) of the hand's collision geometry.
+    hand_friction: float = 1.0
+    # Coulomb friction of the object.
+    object_friction: float = 0.8
+    # Coulomb friction of the table top.
+    table_friction: float = 0.5
+    # The robot's drives cancel gravity on its own links, as the LWR's and the DLR hands'
+    # controllers do; the object always feels gravity.
+    robot_gravity_compensation: bool = True
+
+
+@dataclasses.dataclass
+class Pose:
+    # Position, metres.
+    xyz: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
+    # Roll, pitch, yaw, degrees.
+    rpy_deg: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
+
+
+@dataclasses.dataclass
+class ScriptedGraspConfig:
+    # The test object: an upright cylinder of this radius, height (m) and mass (kg).
+    object_radius: float = 0.0325
+    object_height: float = 0.12
+    object_mass: float = 0.2
+    # Where the cylinder's axis stands on the table, world x, y (m).
+    object_xy: list[float] = dataclasses.field(default_factory=lambda: [0.1, 0.0])
+    # Wrist (hand-base frame H) pose in the world at the grasp.
+    X_WH: Pose = dataclasses.field(default_factory=Pose)
+    # Hand-chosen joint values (rad) the fingers close towards, past first contact; unlisted
+    # actuated joints keep their pre-shape value.
+    closed: dict[str, float] = dataclasses.field(default_factory=dict)
+    # Seconds to rest with the hand open, to close, to lift, and to hold.
+    settle_s: float = 0.3
+    close_s: float = 1.0
+    lift_s: float = 2.0
+    hold_s: float = 2.0
+    # Commanded lift of the wrist, metres.
+    lift_m: float = 0.25
+
+
+@dataclasses.dataclass
+class Scenario:
+    # Hand description id (models/hands/<id>.yaml), path or package:// URL.
+    hand: str = "dlr_hit_2"
+    # Arm description id (models/arms/<id>.yaml), path or package:// URL.
+    arm: str = "kuka_lwr4"
+    # Model directives of the fixed scene (table, arm), as a package:// URL.
+    directives: str = "package://grasp_transfer_models/scenes/workcell.dmd.yaml"
+    # Seed of every random choice in a run.
+    seed: int = 0
+    # Physics.
+    simulation: SimulationConfig = dataclasses.field(default_factory=SimulationConfig)
+    # The scripted grasp that proves the models (make demo, tests).
+    scripted_grasp: ScriptedGraspConfig = dataclasses.field(default_factory=ScriptedGraspConfig)
+
+
+DEFAULT_SCENARIO = "default.yaml"
+
+
+def load_scenario(filename: str | Path | None = None, text: str | None = None) -> Scenario:
+    """Returns the scenario of a YAML file (default: models/scenarios/default.yaml) with `text` laid over it.
+
+    Raises UserError on a missing file, unknown keys or a malformed YAML.
+    """
+    path = Path(filename) if filename else models_dir() / "scenarios" / DEFAULT_SCENARIO
+    if not path.is_file():
+        raise UserError(f"scenario file not found: {path}")
+    try:
+        scenario = yaml_load_typed(schema=Scenario, filename=str(path))
+        if text:
+            scenario = yaml_load_typed(schema=Scenario, data=text, defaults=scenario)
+    except Exception as e:
+        where = "--scenario-text" if text and str(path) not in str(e) else str(path)
+        raise UserError(f"malformed scenario ({where}): {e}") from None
+    return scenario

@@ -1,0 +1,149 @@
+"""The work cell in one MultibodyPlant: table, arm, the hand on its flange, and the objects of a run.
+
+Composed by Drake model directives: the scene's *.dmd.yaml file (table and arm), then the hand from
+its description's mount, then each object, all by package:// URL through pipeline.paths.
+"""
+
+import dataclasses
+
+import numpy as np
+from pydrake.common.schema import Rotation, Transform
+from pydrake.geometry import RoleAssign
+from pydrake.math import RigidTransform, RollPitchYaw
+from pydrake.multibody.parsing import (
+    AddModel,
+    AddWeld,
+    LoadModelDirectives,
+    ModelDirective,
+    ModelDirectives,
+    ProcessModelDirectives,
+)
+from pydrake.multibody.plant import AddMultibodyPlant, CoulombFriction, MultibodyPlantConfig
+from pydrake.multibody.tree import JointActuatorIndex, PdControllerGains
+from pydrake.systems.framework import DiagramBuilder
+
+from pipeline.errors import UserError
+from pipeline.hand import ArmDescription, HandDescription, check_against_plant, load_arm, load_hand
+from pipeline.paths import make_parser, resolve_url
+from pipeline.scenario import Pose, Scenario
+
+
+def pose_to_transform(pose: Pose) -> RigidTransform:
+    """Returns the RigidTransform of a scenario Pose (xyz in m, rpy in degrees)."""
+    return RigidTransform(RollPitchYaw(np.radians(pose.rpy_deg)), np.asarray(pose.xyz, float))
+
+
+@dataclasses.dataclass
+class Station:
+    """The plant of a run and the model instances in it."""
+
+    builder: DiagramBuilder
+    plant: object
+    scene_graph: object
+    hand: HandDescription
+    arm: ArmDescription
+    hand_model: object
+    arm_model: object
+    table_model: object
+    objects: dict  # object name -> ModelInstanceIndex
+
+
+def _hand_directives(hand: HandDescription, arm: ArmDescription) -> list:
+    m = hand.mount
+    X_PC = Transform(translation=m.xyz, rotation=Rotation(RollPitchYaw(np.radians(m.rpy_deg))))
+    return [
+        ModelDirective(add_model=AddModel(file=hand.model_url, name=hand.id)),
+        ModelDirective(
+            add_weld=AddWeld(parent=f"{arm.id}::{m.parent_frame}", child=f"{hand.id}::{hand.base_link}", X_PC=X_PC)
+        ),
+    ]
+
+
+def set_friction(plant, scene_graph, model, mu: float) -> None:
+    """Sets the Coulomb friction (static = dynamic = mu) of every collision geometry of `model`."""
+    inspector = scene_graph.model_inspector()
+    source_id = plant.get_source_id()
+    for body_index in plant.GetBodyIndices(model):
+        for gid in plant.GetCollisionGeometriesForBody(plant.get_body(body_index)):
+            props = inspector.GetProximityProperties(gid)
+            props.UpdateProperty("material", "coulomb_friction", CoulombFriction(mu, mu))
+            scene_graph.AssignRole(source_id, gid, props, RoleAssign.kReplace)
+
+
+def build_station(
+    scenario: Scenario,
+    builder: DiagramBuilder | None = None,
+    objects: dict | None = None,
+    plant_config: MultibodyPlantConfig | None = None,
+    finalize: bool = True,
+) -> Station:
+    """Returns the Station of a scenario: table and arm from its directives, the hand, and `objects`.
+
+    objects: {name: (model URL or SDF text, X_WO RigidTransform of its free body, or None to weld
+    nothing and leave the model's own pose)}. Model URLs are package:// URLs or file paths.
+    """
+    builder = builder or DiagramBuilder()
+    config = plant_config or scenario.simulation.plant
+    plant, scene_graph = AddMultibodyPlant(config, builder)
+    parser = make_parser(plant)
+    hand = load_hand(scenario.hand)
+    arm = load_arm(scenario.arm)
+    try:
+        directives = LoadModelDirectives(str(resolve_url(scenario.directives)))
+        added = ProcessModelDirectives(directives, plant, parser)
+        added += ProcessModelDirectives(ModelDirectives(directives=_hand_directives(hand, arm)), plant, parser)
+    except UserError:
+        raise
+    except Exception as e:
+        raise UserError(f"cannot build the scene: {str(e).splitlines()[0]}") from None
+    names = {a.model_name: a.model_instance for a in added}
+    if arm.id not in names:
+        raise UserError(f"the scene directives {scenario.directives} add no model named '{arm.id}'")
+    hand_model = names[hand.id]
+    check_against_plant(hand, plant, hand_model)
+    object_models = {}
+    for name, (model, X_WO) in (objects or {}).items():
+        if model.lstrip().startswith("<"):
+            (instance,) = parser.AddModelsFromString(model, "sdf")
+        else:
+            (instance,) = parser.AddModels(url=model) if "://" in model else parser.AddModels(model)
+        if plant.GetModelInstanceName(instance) != name:
+            plant.RenameModelInstance(instance, name)
+        if X_WO is not None:
+            # An object is one rigid body; its first body carries the free joint.
+            plant.SetDefaultFloatingBaseBodyPose(plant.get_body(plant.GetBodyIndices(instance)[0]), X_WO)
+        object_models[name] = instance
+    sim = scenario.simulation
+    set_friction(plant, scene_graph, hand_model, sim.hand_friction)
+    set_friction(plant, scene_graph, names.get("table", hand_model), sim.table_friction)
+    for instance in object_models.values():
+        set_friction(plant, scene_graph, instance, sim.object_friction)
+    if sim.robot_gravity_compensation:
+        plant.set_gravity_enabled(hand_model, False)
+        plant.set_gravity_enabled(names[arm.id], False)
+    gains = {hand_model: hand.gains, names[arm.id]: arm.gains}
+    # (GetJointActuatorIndices(model) is empty before Finalize, so walk all actuators.)
+    for i in range(plant.num_actuators()):
+        actuator = plant.get_mutable_joint_actuator(JointActuatorIndex(i))
+        g = gains.get(actuator.model_instance())
+        if g is not None:
+            actuator.set_controller_gains(PdControllerGains(p=g.kp, d=g.kd))
+    if finalize:
+        plant.Finalize()
+    return Station(
+        builder=builder,
+        plant=plant,
+        scene_graph=scene_graph,
+        hand=hand,
+        arm=arm,
+        hand_model=hand_model,
+        arm_model=names[arm.id],
+        table_model=names.get("table"),
+        objects=object_models,
+    )
+
+
+def actuated_order(plant, model) -> list[str]:
+    """Returns the joint names of the actuators of `model`, in the order of its desired-state port."""
+    return [plant.get_joint_actuator(a).joint().name() for a in plant.GetJointActuatorIndices(model)]
+
