@@ -1,0 +1,146 @@
+"""The grasp-transfer command line.
+
+Every subcommand that runs the pipeline takes --scenario FILE (a typed scenario YAML) and
+--scenario-text YAML (laid over it), as Drake's own tools do. Bad input gives a one-line error and
+exit code 2, never a traceback.
+"""
+
+import argparse
+import json
+import logging
+import sys
+from pathlib import Path
+
+from pipeline.errors import UserError
+
+
+def _add_scenario_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--scenario", metavar="FILE", help="scenario YAML (default: models/scenarios/default.yaml)")
+    p.add_argument("--scenario-text", metavar="YAML", help="YAML laid over the scenario, e.g. '{seed: 3}'")
+
+
+def _scenario(args):
+    from pipeline.scenario import load_scenario
+
+    return load_scenario(args.scenario, args.scenario_text)
+
+
+def cmd_hands(args) -> int:
+    from pipeline.hand import available, load_hand
+
+    rows = []
+    for hand_id in available("hands"):
+        h = load_hand(hand_id)
+        rows.append(
+            {
+                "id": h.id,
+                "name": h.name,
+                "model_url": h.model_url,
+                "links": len(h.links),
+                "actuated_joints": h.n_actuated,
+                "coupled_joints": len(h.coupled_joints),
+                "fingers": [f.name for f in h.fingers],
+            }
+        )
+    if args.json:
+        print(json.dumps(rows, indent=2))
+    else:
+        for r in rows:
+            print(f"{r['id']:<12} {r['name']}  ({r['links']} links, {r['actuated_joints']} actuated, {r['model_url']})")
+    return 0
+
+
+def cmd_bench_fk(args) -> int:
+    from pipeline.hand import load_hand
+    from pipeline.kinematics import benchmark_fk
+
+    hand = load_hand(args.hand)
+    r = benchmark_fk(hand, n=args.n, n_drake=args.n_drake, repeats=args.repeats)
+    if args.json:
+        print(json.dumps(r, indent=2))
+    else:
+        print(f"hand {r['hand']}: {r['bodies']} bodies, n = {r['n']} configurations, median of {args.repeats} runs")
+        print(f"  vectorised FK          {r['vectorised_configs_per_s']:12.0f} configs/s")
+        print(f"  Drake loop (Calc...)   {r['drake_loop_configs_per_s']:12.0f} configs/s")
+        print(f"  ratio                  {r['ratio']:12.1f} x   (max |difference| {r['max_abs_error']:.1e})")
+    return 0
+
+
+def cmd_demo(args) -> int:
+    from pipeline.simulate import run_scripted_grasp
+    from pipeline.visualise import start_meshcat, write_text_atomically
+
+    scenario = _scenario(args)
+    out = Path(args.out)
+    # The replay is written as a standalone page; the live server's address is of no use here.
+    logging.getLogger("drake").setLevel(logging.WARNING)
+    meshcat = start_meshcat() if not args.no_html else None
+    if not args.quiet:
+        print(f"scripted grasp: hand {scenario.hand} on arm {scenario.arm}, closing on a cylinder and lifting")
+    r = run_scripted_grasp(scenario, meshcat=meshcat)
+    summary = {
+        "trial": "scripted_grasp",
+        "hand": scenario.hand,
+        "success": r.success,
+        "lift_m": r.lift_m,
+        "fingers_in_contact": r.fingers_in_contact,
+        "sim_s": r.sim_s,
+        "wall_s": r.wall_s,
+        "height_trace": r.height_trace,
+    }
+    write_text_atomically(out / "scripted_grasp.json", json.dumps(summary, indent=2) + "\n")
+    if r.html is not None:
+        write_text_atomically(out / "scripted_grasp.html", r.html)
+    if not args.quiet:
+        verdict = "LIFTED" if r.success else "FAILED"
+        print(
+            f"{verdict}: object {r.lift_m:.3f} m above its start after the hold, "
+            f"fingers in contact: {', '.join(r.fingers_in_contact) or 'none'}; "
+            f"{r.sim_s:.1f} s simulated in {r.wall_s:.1f} s"
+        )
+        print(f"wrote {out / 'scripted_grasp.json'}" + ("" if r.html is None else f" and {out / 'scripted_grasp.html'}"))
+    return 0 if r.success else 1
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="grasp-transfer",
+        description="Learn a dexterous grasp from one demonstration and transfer it to novel objects (Drake).",
+    )
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    p = sub.add_parser("demo", help="the main job: for now the scripted grasp that proves the models")
+    _add_scenario_args(p)
+    p.add_argument("--out", default="results", help="folder for the JSON summary and the Meshcat replay")
+    p.add_argument("--no-html", action="store_true", help="do not record a Meshcat replay")
+    p.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    p.set_defaults(func=cmd_demo)
+
+    p = sub.add_parser("hands", help="list the hand descriptions")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_hands)
+
+    p = sub.add_parser("bench-fk", help="benchmark batched hand FK against a loop over Drake")
+    p.add_argument("--hand", default="dlr_hit_2")
+    p.add_argument("--n", type=int, default=1000, help="configurations for the vectorised FK")
+    p.add_argument("--n-drake", type=int, default=200, help="configurations for the Drake loop")
+    p.add_argument("--repeats", type=int, default=5)
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_bench_fk)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except UserError as e:
+        print(f"grasp-transfer: error: {e}", file=sys.stderr)
+        return UserError.exit_code
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

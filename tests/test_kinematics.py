@@ -1,0 +1,79 @@
+import numpy as np
+import pytest
+
+from pipeline.kinematics import HandKinematics, drake_link_poses, random_configurations
+
+
+def test_shapes_follow_the_description(hand, kin):
+    assert kin.n_actuated == len(hand.actuated_joints) == 15
+    assert kin.n_bodies == 21  # palm + 5 x (knuckle, proximal, middle, distal)
+    X_WH = np.tile(np.eye(4), (3, 1, 1))
+    q = np.zeros((3, kin.n_actuated))
+    assert kin.forward(X_WH, q).shape == (3, kin.n_bodies, 4, 4)
+    assert kin.links(X_WH, q).shape == (3, len(hand.links), 4, 4)
+    with pytest.raises(ValueError):
+        kin.forward(X_WH, np.zeros((3, 14)))
+
+
+def test_fk_matches_drake_on_random_configurations(hand, hand_plant, kin, rng):
+    plant, model = hand_plant
+    X_WH, q = random_configurations(kin, 50, rng)
+    ours = kin.forward(X_WH, q)
+    ref = drake_link_poses(plant, model, hand, kin.body_names, X_WH, q)
+    assert np.abs(ours - ref).max() < 1e-9
+
+
+def test_coupled_distal_follows_middle(kin):
+    q = np.zeros((1, kin.n_actuated))
+    full = kin.full_joints(q + 0.3)
+    for name in ("index_j3", "thumb_j3"):
+        assert full[0, kin.joint_names.index(name)] == pytest.approx(0.3)
+
+
+def test_limits_are_read_from_the_model(kin):
+    j1 = kin.hand.actuated_joints.index("index_j1")
+    assert kin.lower[j1] == pytest.approx(0.0)
+    assert kin.upper[j1] == pytest.approx(np.radians(85))
+    q = kin.clamp(np.full((2, kin.n_actuated), 10.0))
+    assert np.all(q <= kin.upper)
+
+
+def test_description_limits_narrow_the_model(hand, hand_plant):
+    import dataclasses
+
+    plant, model = hand_plant
+    narrowed = dataclasses.replace(hand, joint_limits={"index_j1": [0.1, 0.5]})
+    k = HandKinematics(plant, model, narrowed)
+    j = hand.actuated_joints.index("index_j1")
+    assert (k.lower[j], k.upper[j]) == pytest.approx((0.1, 0.5))
+
+
+def _tips(kin, q):
+    """Fingertip reference points in H, (5, 3), from the distal link poses."""
+    X = kin.forward(np.eye(4)[None], q[None])[0]
+    tips = []
+    for f in kin.hand.fingers:
+        X_HD = X[kin.body_names.index(f.links[-1])]
+        tips.append(X_HD[:3, :3] @ np.array([0.025, 0.007, 0.0]) + X_HD[:3, 3])
+    return np.array(tips)
+
+
+def test_fingers_close_towards_the_palm_side_and_thumb_opposes(kin):
+    """robots.md: fingertips close onto the palm's grasp region; the thumb opposes the fingers."""
+    open_tips = _tips(kin, np.zeros(kin.n_actuated))
+    q = np.zeros(kin.n_actuated)
+    for k, name in enumerate(kin.hand.actuated_joints):
+        if name.endswith(("_j1", "_j2")):
+            q[k] = 0.8
+    closed_tips = _tips(kin, q)
+    fingers, thumb = slice(1, 5), 0
+    # Fingers flex towards +x of H (the palm side), the thumb towards the fingers (-x).
+    assert np.all(closed_tips[fingers, 0] - open_tips[fingers, 0] > 0.03)
+    assert closed_tips[thumb, 0] - open_tips[thumb, 0] < -0.03
+    # The thumb tip moves towards the index and middle tips, and ends centimetres closer to them.
+    target = closed_tips[1:3].mean(axis=0) - open_tips[thumb]
+    move = closed_tips[thumb] - open_tips[thumb]
+    assert move @ target / (np.linalg.norm(move) * np.linalg.norm(target)) > 0.5
+    before = np.linalg.norm(open_tips[1:3] - open_tips[thumb], axis=1).min()
+    after = np.linalg.norm(closed_tips[1:3] - closed_tips[thumb], axis=1).min()
+    assert after < before - 0.03

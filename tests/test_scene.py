@@ -1,0 +1,57 @@
+"""The work cell: directives, the hand on the flange, couplings and controllers in the plant."""
+
+import numpy as np
+import pytest
+from pydrake.multibody.plant import MultibodyPlantConfig
+
+from pipeline.errors import UserError
+from pipeline.scenario import load_scenario
+from pipeline.scene import actuated_order, build_station
+
+
+@pytest.fixture(scope="module")
+def station():
+    return build_station(load_scenario(), plant_config=MultibodyPlantConfig(time_step=0.0))
+
+
+def test_hand_sits_on_the_flange_at_the_mount(station):
+    plant = station.plant
+    context = plant.CreateDefaultContext()
+    parent = plant.GetFrameByName(station.hand.mount.parent_frame, station.arm_model)
+    palm = plant.GetBodyByName(station.hand.base_link, station.hand_model).body_frame()
+    X = plant.CalcRelativeTransform(context, parent, palm)
+    assert np.allclose(X.translation(), station.hand.mount.xyz)
+
+
+def test_actuators_follow_the_description(station):
+    assert actuated_order(station.plant, station.hand_model) == station.hand.actuated_joints
+    assert actuated_order(station.plant, station.arm_model) == station.arm.joints
+
+
+def test_coupling_is_a_constraint_in_a_discrete_plant():
+    station = build_station(load_scenario())
+    # One coupler constraint per coupled joint (drake:mimic).
+    assert station.plant.num_constraints() == len(station.hand.coupled_joints)
+    for i in range(station.plant.num_actuators()):
+        from pydrake.multibody.tree import JointActuatorIndex
+
+        assert station.plant.get_joint_actuator(JointActuatorIndex(i)).has_controller()
+
+
+def test_scenario_text_overrides_the_file():
+    s = load_scenario(text="{seed: 7, simulation: {object_friction: 0.6}}")
+    assert s.seed == 7 and s.simulation.object_friction == 0.6
+    assert s.simulation.plant.discrete_contact_approximation == "sap"
+    assert s.scripted_grasp.closed["thumb_j1"] == pytest.approx(1.2)  # from the file
+
+
+def test_scenario_rejects_unknown_keys():
+    with pytest.raises(UserError, match="colour"):
+        load_scenario(text="{simulation: {colour: red}}")
+
+
+def test_directives_with_a_missing_model(tmp_path):
+    bad = tmp_path / "scene.dmd.yaml"
+    bad.write_text("directives:\n- add_model:\n    name: kuka_lwr4\n    file: package://grasp_transfer_sdf/nope.sdf\n")
+    with pytest.raises(UserError, match="cannot build the scene"):
+        build_station(load_scenario(text=f"{{directives: {bad}}}"))
