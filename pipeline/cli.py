@@ -98,7 +98,9 @@ def cmd_demo(args) -> int:
             f"fingers in contact: {', '.join(r.fingers_in_contact) or 'none'}; "
             f"{r.sim_s:.1f} s simulated in {r.wall_s:.1f} s"
         )
-        print(f"wrote {out / 'scripted_grasp.json'}" + ("" if r.html is None else f" and {out / 'scripted_grasp.html'}"))
+        print(
+            f"wrote {out / 'scripted_grasp.json'}" + ("" if r.html is None else f" and {out / 'scripted_grasp.html'}")
+        )
     return 0 if r.success else 1
 
 

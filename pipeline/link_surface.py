@@ -215,7 +215,7 @@ class LinkSurfaces:
         areas = np.array([s.area for s in shapes])
         counts = rng.multinomial(n, areas / areas.sum())
         pts, nrm = [], []
-        for k, (s, m) in enumerate(zip(shapes, counts)):
+        for k, (s, m) in enumerate(zip(shapes, counts, strict=False)):
             p, nv = s.sample(int(m), rng)
             p, nv = _transform(s.X_LG, p), nv @ s.X_LG[:3, :3].T
             # Drop samples inside or on another shape of the link: they are not on the outer surface.

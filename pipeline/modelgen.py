@@ -8,7 +8,6 @@ inertias computed from the masses. ``python -m pipeline.modelgen`` rewrites the 
 Run from a source checkout: the generated files are committed, an installed package only reads them.
 """
 
-
 import argparse
 import dataclasses
 import math
@@ -208,10 +207,9 @@ def hand_sdf(p: HandKinematicsParams, source: str) -> str:
     out = [_HEADER.format(src=source, name=p.name)]
     # Palm: boxes plus the wrist adapter; inertia of the boxes lumped at their volume centroid.
     vols = [b.size[0] * b.size[1] * b.size[2] for b in p.palm.boxes]
-    com = [sum(v * b.center[k] for v, b in zip(vols, p.palm.boxes)) / sum(vols) for k in range(3)]
+    com = [sum(v * b.center[k] for v, b in zip(vols, p.palm.boxes, strict=False)) / sum(vols) for k in range(3)]
     ext = [
-        max(b.center[k] + b.size[k] / 2 for b in p.palm.boxes)
-        - min(b.center[k] - b.size[k] / 2 for b in p.palm.boxes)
+        max(b.center[k] + b.size[k] / 2 for b in p.palm.boxes) - min(b.center[k] - b.size[k] / 2 for b in p.palm.boxes)
         for k in range(3)
     ]
     out.append('    <link name="palm">\n')
@@ -221,10 +219,7 @@ def hand_sdf(p: HandKinematicsParams, source: str) -> str:
         out.append(_geometry("box", b.name, [*b.center, 0, 0, 0], shape, _HAND_COLOR))
     if p.palm.adapter_length > 0:
         a = p.palm.adapter_length
-        shape = (
-            f"<cylinder><radius>{_f(p.palm.adapter_radius)}</radius>"
-            f"<length>{_f(a)}</length></cylinder>"
-        )
+        shape = f"<cylinder><radius>{_f(p.palm.adapter_radius)}</radius><length>{_f(a)}</length></cylinder>"
         out.append(_geometry("cyl", "adapter", [0, 0, -a / 2, 0, 0, 0], shape, _HAND_COLOR))
     out.append("    </link>\n")
 

@@ -48,11 +48,9 @@ class ArmIK:
         q = ik.q()
         prog = ik.prog()
         p = X_WH.translation()
-        ik.AddPositionConstraint(
-            self.H, [0, 0, 0], plant.world_frame(), p - position_tolerance, p + position_tolerance
-        )
+        ik.AddPositionConstraint(self.H, [0, 0, 0], plant.world_frame(), p - position_tolerance, p + position_tolerance)
         ik.AddOrientationConstraint(plant.world_frame(), X_WH.rotation(), self.H, RotationMatrix(), angle_tolerance)
-        full = dict(zip(hand.actuated_joints, q_hand))
+        full = dict(zip(hand.actuated_joints, q_hand, strict=False))
         for c in hand.coupled_joints:
             full[c.joint] = c.multiplier * full[c.follows] + c.offset
         q0 = plant.GetPositions(self.context).copy()
@@ -72,4 +70,3 @@ class ArmIK:
             if result.is_success():
                 return result.GetSolution(q)[idx]
         return None
-

@@ -146,4 +146,3 @@ def build_station(
 def actuated_order(plant, model) -> list[str]:
     """Returns the joint names of the actuators of `model`, in the order of its desired-state port."""
     return [plant.get_joint_actuator(a).joint().name() for a in plant.GetJointActuatorIndices(model)]
-

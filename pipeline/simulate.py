@@ -160,7 +160,7 @@ def _hand_positions(plant, station, q_act: np.ndarray) -> np.ndarray:
     """Returns the hand model's position vector for actuated values q_act, coupled joints following."""
     hand = station.hand
     context = plant.CreateDefaultContext()
-    full = dict(zip(hand.actuated_joints, q_act))
+    full = dict(zip(hand.actuated_joints, q_act, strict=False))
     for c in hand.coupled_joints:
         full[c.joint] = c.multiplier * full[c.follows] + c.offset
     for name, value in full.items():

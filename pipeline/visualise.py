@@ -17,7 +17,9 @@ def start_meshcat(port: int | None = None) -> Meshcat:
 
 def add_visualizer(builder, scene_graph, meshcat: Meshcat):
     """Adds illustration and (hidden) collision visualizers; returns the illustration one."""
-    vis = MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat, MeshcatVisualizerParams(role=Role.kIllustration, prefix="illustration"))
+    vis = MeshcatVisualizer.AddToBuilder(
+        builder, scene_graph, meshcat, MeshcatVisualizerParams(role=Role.kIllustration, prefix="illustration")
+    )
     MeshcatVisualizer.AddToBuilder(
         builder,
         scene_graph,

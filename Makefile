@@ -1,0 +1,33 @@
+# The README's two commands: `make demo` (the main job) and `make test`. Both set up first.
+VENV ?= .venv
+BIN := $(VENV)/bin
+
+.PHONY: setup demo test lint format models bench-fk clean
+
+setup:
+	@VENV=$(VENV) bash scripts/setup.sh
+
+demo: setup
+	$(BIN)/grasp-transfer demo --out results
+
+test: setup
+	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
+	$(BIN)/python -m pytest
+
+lint: setup
+	$(BIN)/ruff check .
+
+format: setup
+	$(BIN)/ruff format .
+	$(BIN)/ruff check --fix .
+
+# Regenerate sdf/ from the parameter files in models/.
+models: setup
+	$(BIN)/python -m pipeline.modelgen
+
+bench-fk: setup
+	$(BIN)/grasp-transfer bench-fk
+
+clean:
+	rm -rf $(VENV) results .pytest_cache .ruff_cache

@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# The one set-up path (the Makefile and the Dockerfile both call it): system libraries, a virtual
+# environment with Python >= 3.12, and the package installed editable with its dev tools.
+#   VENV=DIR     where the virtual environment goes (default .venv)
+#   EXTRAS=LIST  pip extras to install (default dev)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+VENV="${VENV:-.venv}"
+EXTRAS="${EXTRAS:-dev}"
+APT_PACKAGES=(libusb-1.0-0)   # open3d loads libusb-1.0.so.0
+
+# --- system libraries (Debian / Ubuntu) ---------------------------------------------------------
+missing=()
+if command -v dpkg-query >/dev/null 2>&1; then
+  for p in "${APT_PACKAGES[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+fi
+if [ ${#missing[@]} -gt 0 ]; then
+  if [ "$(id -u)" -eq 0 ] && command -v apt-get >/dev/null 2>&1; then
+    echo "setup: installing system packages: ${missing[*]}"
+    apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+  else
+    echo "setup: these system packages are missing; install them first:" >&2
+    echo "  sudo apt-get install -y ${missing[*]}" >&2
+    exit 1
+  fi
+fi
+
+# --- Python >= 3.12 ------------------------------------------------------------------------------
+find_python() {
+  local c
+  for c in "${PYTHON:-}" python3.12 python3.13 python3 \
+           "$HOME"/.pyenv/versions/3.12*/bin/python "$HOME"/.pyenv/versions/3.13*/bin/python; do
+    [ -n "$c" ] || continue
+    command -v "$c" >/dev/null 2>&1 || [ -x "$c" ] || continue
+    if "$c" -c 'import sys; sys.exit(0 if sys.version_info >= (3, 12) else 1)' 2>/dev/null; then
+      echo "$c"; return 0
+    fi
+  done
+  return 1
+}
+
+if [ ! -x "$VENV/bin/python" ]; then
+  py=$(find_python) || { echo "setup: no Python >= 3.12 found (tried python3.12, python3.13, pyenv); set PYTHON=..." >&2; exit 1; }
+  echo "setup: creating $VENV with $py ($("$py" --version))"
+  "$py" -m venv "$VENV"
+fi
+
+# --- the package ---------------------------------------------------------------------------------
+# Reinstall only when pyproject.toml changed since the last install.
+stamp="$VENV/.grasp-transfer-installed"
+want="$(sha256sum pyproject.toml | cut -d' ' -f1) $EXTRAS"
+if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
+  echo "setup: installing grasp-transfer[$EXTRAS] into $VENV"
+  "$VENV/bin/python" -m pip install -q --upgrade pip
+  "$VENV/bin/python" -m pip install -q -e ".[$EXTRAS]"
+  echo "$want" > "$stamp"
+fi

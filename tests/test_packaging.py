@@ -1,0 +1,68 @@
+"""The installed package finds its data: editable here, and a built wheel carries models/ and sdf/."""
+
+import re
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+
+from pipeline.paths import models_dir, resolve_url, sdf_dir
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_package_urls_resolve():
+    assert resolve_url("package://grasp_transfer_sdf/dlr_hit_2.sdf") == sdf_dir() / "dlr_hit_2.sdf"
+    assert resolve_url("package://grasp_transfer_models/scenarios/default.yaml").is_file()
+    assert (models_dir() / "package.xml").is_file()
+
+
+@pytest.mark.slow
+def test_wheel_carries_models_and_sdf(tmp_path):
+    subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pip",
+            "wheel",
+            "--no-deps",
+            "--no-build-isolation",
+            "-q",
+            "-w",
+            str(tmp_path),
+            str(ROOT),
+        ],
+        check=True,
+        timeout=300,
+    )
+    (wheel,) = tmp_path.glob("grasp_transfer-*.whl")
+    names = set(zipfile.ZipFile(wheel).namelist())
+    for needed in (
+        "pipeline/models/package.xml",
+        "pipeline/models/hands/dlr_hit_2.yaml",
+        "pipeline/models/scenes/workcell.dmd.yaml",
+        "pipeline/sdf/package.xml",
+        "pipeline/sdf/dlr_hit_2.sdf",
+        "pipeline/cli.py",
+    ):
+        assert needed in names, needed
+    entry = next(n for n in names if n.endswith("entry_points.txt"))
+    assert "grasp-transfer = pipeline.cli:main" in zipfile.ZipFile(wheel).read(entry).decode()
+
+
+def test_docker_installs_through_the_makefiles_script():
+    """No Docker engine runs here: check that the image's one install step is the Makefile's script."""
+    dockerfile = (ROOT / "Dockerfile").read_text()
+    makefile = (ROOT / "Makefile").read_text()
+    runs = [line for line in dockerfile.splitlines() if line.startswith("RUN ")]
+    assert len(runs) == 1 and "bash scripts/setup.sh" in runs[0]
+    assert re.search(r"^setup:\n\t.*bash scripts/setup\.sh", makefile, re.M)
+    assert re.search(r"^FROM python:3\.12", dockerfile, re.M)
+    assert 'ENTRYPOINT ["grasp-transfer"]' in dockerfile and "EXPOSE 7000" in dockerfile
+
+
+def test_ci_calls_the_readme_test_command():
+    assert "make test" in (ROOT / ".ci" / "run").read_text()
+    assert "make test" in (ROOT / "README.md").read_text()
