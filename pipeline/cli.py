@@ -67,6 +67,8 @@ def cmd_bench_fk(args) -> int:
 
 
 def cmd_demo(args) -> int:
+    import numpy as np
+
     from pipeline.simulate import run_scripted_grasp
     from pipeline.visualise import start_meshcat, write_text_atomically
 
@@ -75,6 +77,9 @@ def cmd_demo(args) -> int:
     # The replay is written as a standalone page; the live server's address is of no use here.
     logging.getLogger("drake").setLevel(logging.WARNING)
     meshcat = start_meshcat() if not args.no_html else None
+    if meshcat is not None:
+        # Look at the grasp from the front-left, above the table.
+        meshcat.SetCameraPose(np.array([0.55, -0.55, 0.45]), np.array([0.1, 0.0, 0.15]))
     if not args.quiet:
         print(f"scripted grasp: hand {scenario.hand} on arm {scenario.arm}, closing on a cylinder and lifting")
     r = run_scripted_grasp(scenario, meshcat=meshcat)
