@@ -14,6 +14,7 @@ from pydrake.common.yaml import yaml_load_typed
 
 from pipeline.errors import UserError
 from pipeline.paths import models_dir, resolve_url
+from pipeline.scenario import Pose
 
 
 @dataclasses.dataclass
@@ -39,13 +40,11 @@ class CoupledJoint:
 
 
 @dataclasses.dataclass
-class Mount:
+class Mount(Pose):
+    """The hand-base frame relative to a frame of the arm (xyz in m, rpy_deg in degrees)."""
+
     # Frame of the arm model that the hand base is welded to.
     parent_frame: str = ""
-    # Position of the hand-base frame in the parent frame, metres.
-    xyz: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
-    # Roll, pitch, yaw of the hand-base frame in the parent frame, degrees.
-    rpy_deg: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
 
 
 @dataclasses.dataclass
@@ -93,6 +92,13 @@ class HandDescription:
         for name, value in self.open_preshape.items():
             q[self.actuated_joints.index(name)] = value
         return q
+
+    def joint_values(self, q_act) -> dict[str, float]:
+        """Returns {joint name: value} of every driven joint for actuated values q_act (n_actuated,)."""
+        values = dict(zip(self.actuated_joints, (float(v) for v in q_act), strict=True))
+        for c in self.coupled_joints:
+            values[c.joint] = c.multiplier * values[c.follows] + c.offset
+        return values
 
     def validate(self) -> None:
         """Checks the description for internal consistency (not against the model); raises UserError."""

@@ -182,19 +182,15 @@ def drake_link_poses(plant, model, hand: HandDescription, body_names, X_WH: np.n
 
     context = plant.CreateDefaultContext()
     base = plant.GetBodyByName(hand.base_link, model)
-    joints = [plant.GetJointByName(n, model) for n in hand.actuated_joints]
-    coupled = [
-        (plant.GetJointByName(c.joint, model), hand.actuated_joints.index(c.follows), c) for c in hand.coupled_joints
-    ]
+    names = [*hand.actuated_joints, *(c.joint for c in hand.coupled_joints)]
+    joints = {name: plant.GetJointByName(name, model) for name in names}
     frames = [plant.GetBodyByName(n, model).body_frame() for n in body_names]
     world = plant.world_frame()
     out = np.empty((len(X_WH), len(frames), 4, 4))
     for i in range(len(X_WH)):
         plant.SetFreeBodyPose(context, base, RigidTransform(X_WH[i]))
-        for joint, value in zip(joints, q[i], strict=False):
-            joint.set_angle(context, value)
-        for joint, k, c in coupled:
-            joint.set_angle(context, c.multiplier * q[i, k] + c.offset)
+        for name, value in hand.joint_values(q[i]).items():
+            joints[name].set_angle(context, value)
         for b, frame in enumerate(frames):
             out[i, b] = plant.CalcRelativeTransform(context, world, frame).GetAsMatrix4()
     return out

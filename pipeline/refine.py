@@ -50,9 +50,7 @@ class ArmIK:
         p = X_WH.translation()
         ik.AddPositionConstraint(self.H, [0, 0, 0], plant.world_frame(), p - position_tolerance, p + position_tolerance)
         ik.AddOrientationConstraint(plant.world_frame(), X_WH.rotation(), self.H, RotationMatrix(), angle_tolerance)
-        full = dict(zip(hand.actuated_joints, q_hand, strict=False))
-        for c in hand.coupled_joints:
-            full[c.joint] = c.multiplier * full[c.follows] + c.offset
+        full = hand.joint_values(q_hand)
         q0 = plant.GetPositions(self.context).copy()
         for name, value in full.items():
             k = self.hand_joints[name].position_start()

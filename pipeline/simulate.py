@@ -41,7 +41,7 @@ class LiftResult:
     html: str | None = None
 
 
-def fingers_touching(plant, plant_context, hand, hand_model, object_body) -> list[str]:
+def fingers_touching(plant, plant_context, hand, object_body) -> list[str]:
     """Returns the names of the hand's fingers (description order) with a link in contact with object_body."""
     results = plant.get_contact_results_output_port().Eval(plant_context)
     touching = set()
@@ -75,7 +75,7 @@ def run_scripted_grasp(
     """
     cfg = scenario.scripted_grasp
     h = cfg.object_height
-    X_WO = pose_to_transform(type(cfg.X_WH)(xyz=[*cfg.object_xy, h / 2]))
+    X_WO = RigidTransform([*cfg.object_xy, h / 2])
     sdf = cylinder_sdf("cylinder", cfg.object_radius, h, cfg.object_mass)
 
     # Kinematics on a continuous plant of the same models, without the object.
@@ -136,7 +136,7 @@ def run_scripted_grasp(
         trace.append((float(t), float(plant.EvalBodyPoseInWorld(plant_context, body).translation()[2] - z0)))
     wall = time.perf_counter() - t0
     lift = trace[-1][1]
-    fingers = fingers_touching(plant, plant_context, hand, station.hand_model, body)
+    fingers = fingers_touching(plant, plant_context, hand, body)
     html = None
     if visualizer is not None:
         if record:
@@ -160,9 +160,6 @@ def _hand_positions(plant, station, q_act: np.ndarray) -> np.ndarray:
     """Returns the hand model's position vector for actuated values q_act, coupled joints following."""
     hand = station.hand
     context = plant.CreateDefaultContext()
-    full = dict(zip(hand.actuated_joints, q_act, strict=False))
-    for c in hand.coupled_joints:
-        full[c.joint] = c.multiplier * full[c.follows] + c.offset
-    for name, value in full.items():
+    for name, value in hand.joint_values(q_act).items():
         plant.GetJointByName(name, station.hand_model).set_angle(context, value)
     return plant.GetPositions(context, station.hand_model)
