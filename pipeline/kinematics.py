@@ -19,15 +19,6 @@ def _as_matrix(X) -> np.ndarray:
     return np.asarray(X.GetAsMatrix4(), dtype=float)
 
 
-def rotation_about(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
-    """Returns rotation matrices (n, 3, 3) about a unit `axis` (3,) by `angle` (n,) radians."""
-    x, y, z = axis
-    K = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
-    s = np.sin(angle)[:, None, None]
-    c = np.cos(angle)[:, None, None]
-    return np.eye(3) + s * K + (1.0 - c) * (K @ K)
-
-
 @dataclasses.dataclass
 class _Step:
     body: str  # child body name
@@ -36,6 +27,14 @@ class _Step:
     X_MC: np.ndarray  # (4, 4) child body in the joint's child frame
     axis: np.ndarray | None  # (3,) revolute axis in F (= M at zero), None for a weld
     column: int  # column of the full joint vector, -1 for a weld
+    A: np.ndarray = None  # (3, 4, 4) X_PF X_MC, X_PF K X_MC, X_PF K^2 X_MC (K: the axis' cross matrix)
+
+    def __post_init__(self):
+        K = np.zeros((4, 4))
+        if self.axis is not None:
+            x, y, z = self.axis
+            K[:3, :3] = [[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]]
+        self.A = np.stack([self.X_PF @ self.X_MC, self.X_PF @ K @ self.X_MC, self.X_PF @ K @ K @ self.X_MC])
 
 
 class HandKinematics:
@@ -142,16 +141,14 @@ class HandKinematics:
         out = np.empty((n, self.n_bodies, 4, 4))
         out[:, 0] = X_WH
         for k, step in enumerate(self._steps, start=1):
-            X_WF = out[:, step.parent] @ step.X_PF
             if step.axis is None:
-                out[:, k] = X_WF @ step.X_MC
+                out[:, k] = out[:, step.parent] @ step.A[0]
                 continue
-            R = rotation_about(step.axis, full[:, step.column])
-            X_FC = np.empty((n, 4, 4))
-            X_FC[:, :3, :3] = R @ step.X_MC[:3, :3]
-            X_FC[:, :3, 3] = R @ step.X_MC[:3, 3]
-            X_FC[:, 3] = (0.0, 0.0, 0.0, 1.0)
-            out[:, k] = X_WF @ X_FC
+            # X_PC(q) = X_PF R(q) X_MC with R = I + sin(q) K + (1 - cos(q)) K^2 (Rodrigues), so the
+            # joint's transform is a fixed combination A0 + sin A1 + (1 - cos) A2: one matmul a step.
+            angle = full[:, step.column]
+            s, c1 = np.sin(angle)[:, None, None], (1.0 - np.cos(angle))[:, None, None]
+            out[:, k] = out[:, step.parent] @ (step.A[0] + s * step.A[1] + c1 * step.A[2])
         return out
 
     def links(self, X_WH: np.ndarray, q: np.ndarray) -> np.ndarray:
