@@ -2,7 +2,7 @@
 VENV ?= .venv
 BIN := $(VENV)/bin
 
-.PHONY: setup demo test lint format models bench-fk clean
+.PHONY: setup demo test lint format models objects bench-fk clean
 
 setup:
 	@VENV=$(VENV) bash scripts/setup.sh
@@ -25,6 +25,10 @@ format: setup
 # Regenerate sdf/ from the parameter files in models/.
 models: setup
 	$(BIN)/python -m pipeline.modelgen
+
+# Rebuild the bundled objects in models/objects/ from models/objects/catalog.yaml.
+objects: setup
+	$(BIN)/python -m pipeline.objects
 
 bench-fk: setup
 	$(BIN)/grasp-transfer bench-fk

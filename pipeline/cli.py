@@ -50,6 +50,27 @@ def cmd_hands(args) -> int:
     return 0
 
 
+def cmd_objects(args) -> int:
+    from pipeline.objects import bundled_ids, describe, ycb_urls
+
+    rows = [describe(i) for i in bundled_ids()]
+    for url in ycb_urls():
+        try:
+            rows.append(describe(url))
+        except UserError as e:
+            rows.append({"id": url, "kind": "ycb", "name": "", "extents_m": None, "mass_kg": None, "error": str(e)})
+    if args.json:
+        print(json.dumps(rows, indent=2))
+        return 0
+    for r in rows:
+        if r["extents_m"] is None:
+            print(f"{r['id']:<52} unavailable: {r['error']}")
+            continue
+        size = " x ".join(f"{x * 100:.1f}" for x in r["extents_m"])
+        print(f"{r['id']:<52} {r['kind']:<8} {size + ' cm':<22} {r['mass_kg']:.3f} kg  {r['name']}")
+    return 0
+
+
 def cmd_bench_fk(args) -> int:
     from pipeline.hand import load_hand
     from pipeline.kinematics import benchmark_fk
@@ -126,6 +147,10 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("hands", help="list the hand descriptions")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_hands)
+
+    p = sub.add_parser("objects", help="list the objects it knows (bundled and YCB) with size and mass")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_objects)
 
     p = sub.add_parser("bench-fk", help="benchmark batched hand FK against a loop over Drake")
     p.add_argument("--hand", default="dlr_hit_2")

@@ -163,3 +163,32 @@ def _hand_positions(plant, station, q_act: np.ndarray) -> np.ndarray:
     for name, value in hand.joint_values(q_act).items():
         plant.GetJointByName(name, station.hand_model).set_angle(context, value)
     return plant.GetPositions(context, station.hand_model)
+
+
+def settle_object(scenario: Scenario, model, X_WO: np.ndarray, duration: float = 1.0) -> np.ndarray:
+    """Returns X_WO (4, 4) of the object after `duration` s resting on the table from pose X_WO.
+
+    A plant of the table and the object alone, with the scenario's contact model and friction.
+    """
+    from pydrake.multibody.plant import AddMultibodyPlant
+    from pydrake.systems.framework import DiagramBuilder
+
+    from pipeline.paths import make_parser
+    from pipeline.scene import set_friction
+
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlant(scenario.simulation.plant, builder)
+    parser = make_parser(plant)
+    (table,) = parser.AddModels(url="package://grasp_transfer_sdf/table.sdf")
+    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("table_top", table))
+    (instance,) = parser.AddModels(str(model.sdf_path))
+    set_friction(plant, scene_graph, table, scenario.simulation.table_friction)
+    set_friction(plant, scene_graph, instance, scenario.simulation.object_friction)
+    plant.Finalize()
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    context = plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
+    body = plant.get_body(plant.GetBodyIndices(instance)[0])
+    plant.SetFreeBodyPose(context, body, RigidTransform(np.asarray(X_WO)))
+    simulator.AdvanceTo(duration)
+    return plant.EvalBodyPoseInWorld(context, body).GetAsMatrix4()
