@@ -9,6 +9,7 @@ import argparse
 import json
 import logging
 import sys
+import time
 from pathlib import Path
 
 from pipeline.errors import UserError
@@ -68,6 +69,32 @@ def cmd_objects(args) -> int:
             continue
         size = " x ".join(f"{x * 100:.1f}" for x in r["extents_m"])
         print(f"{r['id']:<52} {r['kind']:<8} {size + ' cm':<22} {r['mass_kg']:.3f} kg  {r['name']}")
+    return 0
+
+
+def cmd_object(args) -> int:
+    from pipeline.objects import load_object
+
+    t0 = time.perf_counter()
+    m = load_object(args.object, scale=args.scale)
+    row = {
+        "id": m.id,
+        "source": m.source,
+        "name": m.name,
+        "mass_kg": m.mass,
+        "extents_m": [float(x) for x in m.extents],
+        "parts": len(m.parts),
+        "decomposition_s": m.decomposition_s,
+        "rest_poses": len(m.rest_poses),
+        "sdf": str(m.sdf_path),
+        "prepared_s": round(time.perf_counter() - t0, 2),
+    }
+    if args.json:
+        print(json.dumps(row, indent=2))
+    else:
+        size = " x ".join(f"{x * 100:.1f}" for x in row["extents_m"])
+        print(f"{m.id}: {size} cm, {m.mass:.3f} kg, {len(m.parts)} convex parts, {len(m.rest_poses)} resting pose(s)")
+        print(f"  physics model: {m.sdf_path}")
     return 0
 
 
@@ -151,6 +178,12 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("objects", help="list the objects it knows (bundled and YCB) with size and mass")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_objects)
+
+    p = sub.add_parser("object", help="prepare one object (bundled id, package:// URL or mesh file) and describe it")
+    p.add_argument("object", help="bundled id, package:// URL, or mesh file (.obj .stl .ply .gltf .glb)")
+    p.add_argument("--scale", type=float, default=1.0, help="factor from the file's units to metres (mm: 0.001)")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_object)
 
     p = sub.add_parser("bench-fk", help="benchmark batched hand FK against a loop over Drake")
     p.add_argument("--hand", default="dlr_hit_2")

@@ -142,7 +142,7 @@ def _tube_parts(path: np.ndarray, radius: float) -> list:
     consecutive points, so the parts follow the same polyline as the swept mesh."""
     import trimesh
 
-    rings = []
+    rings, tangents = [], []
     for k in range(len(path)):
         t = path[min(k + 1, len(path) - 1)] - path[max(k - 1, 0)]
         t /= np.linalg.norm(t)
@@ -151,7 +151,16 @@ def _tube_parts(path: np.ndarray, radius: float) -> list:
         v = np.cross(t, u)
         a = np.linspace(0, 2 * np.pi, 16, endpoint=False)
         rings.append(path[k] + radius * (np.cos(a)[:, None] * u + np.sin(a)[:, None] * v))
-    return [trimesh.Trimesh(np.concatenate([r0, r1])).convex_hull for r0, r1 in zip(rings[:-1], rings[1:], strict=True)]
+        tangents.append(t)
+    # Neighbouring pieces overlap by `lap` along the path, so that their union is one solid
+    # (pieces that only touch at a shared ring would leave a seam of non-manifold edges).
+    lap = 0.05 * radius
+    parts = []
+    for k in range(len(path) - 1):
+        r0 = rings[k] - (lap * tangents[k] if k > 0 else 0.0)
+        r1 = rings[k + 1] + (lap * tangents[k + 1] if k + 1 < len(path) - 1 else 0.0)
+        parts.append(trimesh.Trimesh(np.concatenate([r0, r1])).convex_hull)
+    return parts
 
 
 def _union(meshes):
@@ -571,6 +580,40 @@ def _write_object_folder(folder: Path, name: str, mesh, parts, mass, meta: dict,
         raise
 
 
+def verify_rest_poses(model: "ObjectModel", candidates: np.ndarray, tol_m: float = 0.004, tol_deg: float = 3.0):
+    """Returns (poses (k, 4, 4), report): the candidate X_WO in which the object, let go 0.5 mm above
+    the table, stays within tol_m and tol_deg after one second of simulation."""
+    from pipeline.scenario import load_scenario
+    from pipeline.simulate import settle_object
+
+    scenario = load_scenario()
+    kept, report = [], []
+    for X in candidates:
+        X0 = X.copy()
+        X0[2, 3] += 5e-4
+        Y = settle_object(scenario, model, X0, duration=1.0)
+        moved = float(np.linalg.norm(Y[:3, 3] - X0[:3, 3]))
+        angle = float(np.degrees(np.arccos(np.clip((np.trace(X0[:3, :3].T @ Y[:3, :3]) - 1) / 2, -1, 1))))
+        ok = moved < tol_m and angle < tol_deg
+        report.append({"moved_m": round(moved, 5), "turned_deg": round(angle, 3), "stable": ok})
+        if ok:
+            kept.append(X)
+    return np.asarray(kept).reshape(-1, 4, 4), report
+
+
+def _settled_meta(folder: Path, name: str, rest: str, mass: float, meta: dict) -> None:
+    """Computes the object's resting poses, checks them in simulation and records them in meta.json."""
+    model = _load_folder(folder, name, name, meta["name"], rest, mass, meta["decomposition_s"], meta)
+    poses, report = verify_rest_poses(model, model.rest_poses)
+    if len(poses) == 0:
+        raise UserError(f"{meta.get('source', name)}: no pose found in which the object rests on the table")
+    meta = dict(meta, rest_poses=np.round(poses, 9).tolist(), rest_check=report)
+    tmp = folder / ".meta.json.tmp"
+    tmp.write_text(json.dumps(meta, indent=2) + "\n")
+    tmp.chmod(0o644)
+    os.replace(tmp, folder / "meta.json")
+
+
 # ----------------------------------------------------------------------------------------------
 # Loading
 
@@ -629,8 +672,9 @@ def build_bundled(spec: ObjectSpec, settings: Decomposition | None = None) -> di
     else:
         seconds = 0.0
     mass = float(mesh.volume * spec.density)
-    if spec.rest == "upright" and abs(mesh.bounds[0, 2]) > 1e-9:
-        raise ValueError(f"{spec.id}: an upright shape must be built resting on z = 0")
+    if spec.rest == "upright":
+        if abs(mesh.bounds[0, 2]) > 1e-6:
+            raise ValueError(f"{spec.id}: an upright shape must be built resting on z = 0")
     meta = {
         "id": spec.id,
         "name": spec.name,
@@ -641,17 +685,24 @@ def build_bundled(spec: ObjectSpec, settings: Decomposition | None = None) -> di
         "decomposition_s": round(seconds, 2),
         "rest": spec.rest,
     }
-    _write_object_folder(models_dir() / "objects" / spec.id, spec.id, mesh, parts, mass, meta)
-    return meta
+    folder = models_dir() / "objects" / spec.id
+    _write_object_folder(folder, spec.id, mesh, parts, mass, meta)
+    _settled_meta(folder, spec.id, spec.rest, mass, meta)
+    return json.loads((folder / "meta.json").read_text())
 
 
-def _load_folder(folder: Path, name: str, source: str, display: str, rest: str, mass: float, seconds: float):
+def _load_folder(
+    folder: Path, name: str, source: str, display: str, rest: str, mass: float, seconds: float, meta: dict
+):
     import trimesh
 
     mesh = trimesh.load(str(folder / f"{name}.obj"), force="mesh")
     parts = [trimesh.load(str(p), force="mesh") for p in sorted((folder / "parts").glob("part_*.obj"))]
-    com, _ = inertia_of(mesh, mass)
-    poses = _upright(mesh) if rest == "upright" else stable_poses(mesh, com)
+    if meta.get("rest_poses"):
+        poses = np.asarray(meta["rest_poses"], float)
+    else:
+        com, _ = inertia_of(mesh, mass)
+        poses = _upright(mesh) if rest == "upright" else stable_poses(mesh, com)
     return ObjectModel(
         id=name,
         name=display,
@@ -704,7 +755,9 @@ def load_object(
     if spec in ids:
         folder = models_dir() / "objects" / spec
         meta = json.loads((folder / "meta.json").read_text())
-        return _load_folder(folder, spec, spec, meta["name"], meta["rest"], meta["mass_kg"], meta["decomposition_s"])
+        return _load_folder(
+            folder, spec, spec, meta["name"], meta["rest"], meta["mass_kg"], meta["decomposition_s"], meta
+        )
     if "://" in spec:
         path = resolve_url(spec)
     else:
@@ -740,8 +793,16 @@ def load_object(
             "rest": "stable",
         }
         _write_object_folder(folder, name, mesh, parts, mass, meta, visual_uri=visual_uri)
+        try:
+            _settled_meta(folder, name, "stable", mass, meta)
+        except BaseException:
+            shutil.rmtree(folder, ignore_errors=True)  # nothing half-made stays in the cache
+            raise
     meta = json.loads(meta_path.read_text())
-    return _load_folder(folder, name, spec, meta["name"], "stable", meta["mass_kg"], meta["decomposition_s"])
+    if not meta.get("rest_poses"):  # an interrupted earlier preparation
+        shutil.rmtree(folder, ignore_errors=True)
+        return load_object(spec, scale, density, settings)
+    return _load_folder(folder, name, spec, meta["name"], "stable", meta["mass_kg"], meta["decomposition_s"], meta)
 
 
 # ----------------------------------------------------------------------------------------------

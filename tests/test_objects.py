@@ -211,3 +211,26 @@ def test_cli_objects_lists_bundled_and_ycb():
     assert sum(row["kind"] == "ycb" for row in rows) == len(ycb_urls())
     mug = rows[0]
     assert 0.09 <= mug["extents_m"][2] <= 0.10 and 0.2 <= mug["mass_kg"] <= 0.4
+
+
+def test_cli_object_errors_are_one_line_exit_2(tmp_path, cache):
+    mm = tmp_path / "mug_in_mm.stl"
+    trimesh.creation.cylinder(radius=40.0, height=95.0).export(mm)
+    env = dict(__import__("os").environ, GRASP_TRANSFER_CACHE=str(cache))
+    for args, needle in (([str(mm)], "--scale 0.001"), ([str(tmp_path / "nope.obj")], "not a bundled id")):
+        r = subprocess.run(
+            [sys.executable, "-m", "pipeline.cli", "object", *args], capture_output=True, text=True, env=env
+        )
+        assert r.returncode == 2 and needle in r.stderr, r.stderr
+        assert len(r.stderr.strip().splitlines()) == 1 and "Traceback" not in r.stderr
+    assert not cache.exists() or not any(cache.iterdir())  # nothing half-made in the cache
+    # The same file with its scale given is a fine object.
+    r = subprocess.run(
+        [sys.executable, "-m", "pipeline.cli", "object", str(mm), "--scale", "0.001", "--json"],
+        capture_output=True,
+        text=True,
+        env=env,
+    )
+    assert r.returncode == 0, r.stderr
+    info = json.loads(r.stdout)
+    assert info["extents_m"] == pytest.approx([0.08, 0.08, 0.095], abs=2e-3) and info["rest_poses"] >= 1
