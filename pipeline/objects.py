@@ -817,20 +817,27 @@ def object_cloud(
 
     About one point per `spacing`^2 of surface, uniformly at random.
     """
-    import trimesh
 
     mesh = model.mesh.copy()
     mesh.apply_transform(X_WO)
-    n = max(int(mesh.area / spacing**2), 100)
-    points, faces = trimesh.sample.sample_surface(mesh, n, seed=int(rng.integers(2**31)))
-    # Interpolate vertex normals of a copy split at sharp edges (a rim keeps two normals).
-    smooth = mesh.smooth_shaded
-    tri = smooth.vertices[smooth.faces[faces]]
-    bary = trimesh.triangles.points_to_barycentric(tri, points)
-    normals = np.einsum("ij,ijk->ik", bary, smooth.vertex_normals[smooth.faces[faces]])
-    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    points, normals = sample_surface_with_normals(mesh, max(int(mesh.area / spacing**2), 100), rng)
     on_table = (points[:, 2] < table_z + 1.5e-3) & (normals[:, 2] < -0.9)
     return points[~on_table], normals[~on_table]
+
+
+def sample_surface_with_normals(mesh, n: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """Returns (points (n, 3), unit normals (n, 3)) uniform on a mesh's surface, with the mesh's
+    normals interpolated smoothly within faces and kept sharp across edges (a rim has two sides)."""
+    import trimesh
+
+    # smooth_shaded splits vertices at sharp edges; it also reorders faces, so sample on it directly.
+    smooth = mesh.smooth_shaded
+    points, faces = trimesh.sample.sample_surface(smooth, n, seed=int(rng.integers(2**31)))
+    corners = smooth.faces[faces]
+    bary = trimesh.triangles.points_to_barycentric(smooth.vertices[corners], points)
+    normals = np.einsum("ij,ijk->ik", bary, smooth.vertex_normals[corners])
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    return points, normals
 
 
 def parts_signed_distance(parts, p: np.ndarray, X_WO: np.ndarray | None = None) -> np.ndarray:

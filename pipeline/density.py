@@ -1,0 +1,198 @@
+"""Kernel densities on R^3 x SO(3) (x R^2), and on joint space (Eq. 1-4, 12), in log space.
+
+Shaped like scikit-learn estimators: the constructor stores the bandwidths, ``fit`` stores the
+kernels (attributes ending in an underscore), ``score_samples`` gives log densities (n,), ``sample``
+draws. Rotations are unit quaternions (x, y, z, w); the kernel on them is the antipodal pair of
+von Mises-Fisher distributions of Eq. 4, so q and -q score the same.
+
+Measure: positions by Lebesgue measure on R^3 (m^3), orientations by the surface measure on the unit
+sphere S^3 (total 2 pi^2), curvature features by Lebesgue measure on R^2. A density integrates to one
+over R^3 x S^3 (x R^2). (As a density on SO(3), which S^3 covers twice, it is twice this.)
+"""
+
+import numpy as np
+from scipy.spatial import cKDTree
+from scipy.special import ive, logsumexp
+
+LOG_2PI = np.log(2 * np.pi)
+
+
+def log_vmf_normaliser(kappa: float) -> float:
+    """Returns log C4(kappa) of the von Mises-Fisher density on S^3: kappa / ((2 pi)^2 I_1(kappa)).
+
+    Through the exponentially scaled Bessel function, so concentrations of thousands do not overflow.
+    """
+    kappa = float(kappa)
+    if kappa < 1e-8:
+        return -np.log(2 * np.pi**2)  # uniform on S^3
+    return np.log(kappa) - 2 * LOG_2PI - (np.log(ive(1, kappa)) + kappa)
+
+
+def log_cosh(x: np.ndarray) -> np.ndarray:
+    """Returns log cosh(x), stable for large |x|."""
+    a = np.abs(x)
+    return a + np.log1p(np.exp(-2 * a)) - np.log(2.0)
+
+
+def log_antipodal_vmf(q: np.ndarray, mu: np.ndarray, kappa: float) -> np.ndarray:
+    """Returns log Theta(q | mu, kappa) of Eq. 4 for matching rows of q (n, 4) and mu (n, 4)."""
+    t = np.einsum("ij,ij->i", q, mu)
+    return log_vmf_normaliser(kappa) + log_cosh(kappa * t)
+
+
+def sample_vmf(mu: np.ndarray, kappa: float, rng: np.random.Generator) -> np.ndarray:
+    """Returns unit vectors (n, 4), one von Mises-Fisher draw on S^3 about each row of mu (n, 4).
+
+    Wood's (1994) rejection sampler, vectorised; the sign is then flipped at random, which draws
+    from the antipodal pair.
+    """
+    mu = np.atleast_2d(mu)
+    n, p = mu.shape
+    if kappa < 1e-8:
+        x = rng.normal(size=(n, p))
+        return x / np.linalg.norm(x, axis=1, keepdims=True)
+    b = (-2 * kappa + np.sqrt(4 * kappa**2 + (p - 1) ** 2)) / (p - 1)
+    x0 = (1 - b) / (1 + b)
+    c = kappa * x0 + (p - 1) * np.log(1 - x0**2)
+    w = np.empty(n)
+    todo = np.arange(n)
+    while len(todo):
+        z = rng.beta((p - 1) / 2, (p - 1) / 2, len(todo))
+        ww = (1 - (1 + b) * z) / (1 - (1 - b) * z)
+        u = rng.random(len(todo))
+        ok = kappa * ww + (p - 1) * np.log(1 - x0 * ww) - c >= np.log(u)
+        w[todo[ok]] = ww[ok]
+        todo = todo[~ok]
+    v = rng.normal(size=(n, p))
+    v -= np.einsum("ij,ij->i", v, mu)[:, None] * mu
+    v /= np.linalg.norm(v, axis=1, keepdims=True)
+    out = w[:, None] * mu + np.sqrt(np.maximum(1 - w**2, 0))[:, None] * v
+    sign = np.where(rng.random(n) < 0.5, 1.0, -1.0)
+    return out * sign[:, None]
+
+
+def _normalised_log_weights(weights, n: int) -> np.ndarray:
+    w = np.ones(n) if weights is None else np.asarray(weights, float)
+    if w.shape != (n,) or np.any(w < 0) or not np.any(w > 0):
+        raise ValueError("weights must be (n,) non-negative, not all zero")
+    with np.errstate(divide="ignore"):
+        return np.log(w) - np.log(w.sum())
+
+
+class PoseDensity:
+    """Weighted kernel density on R^3 x S^3, optionally x R^2 (a pose with a surface feature).
+
+    sigma_p: position bandwidth (m); kappa: concentration of the quaternion kernel; sigma_r: (2,) or
+    scalar bandwidth of the feature kernel (same units as the features), None for no feature part;
+    cutoff: kernels farther than cutoff * sigma_p in position are not evaluated (a neighbour search
+    touches only those within it).
+    """
+
+    def __init__(self, sigma_p: float = 0.005, kappa: float = 200.0, sigma_r=None, cutoff: float = 5.0):
+        self.sigma_p = sigma_p
+        self.kappa = kappa
+        self.sigma_r = sigma_r
+        self.cutoff = cutoff
+
+    def fit(self, p: np.ndarray, q: np.ndarray, r: np.ndarray | None = None, weights=None) -> "PoseDensity":
+        """Stores the kernels: centres p (L, 3), q (L, 4) (normalised here), features r (L, 2)."""
+        p = np.asarray(p, float).reshape(-1, 3)
+        q = np.asarray(q, float).reshape(-1, 4)
+        if len(p) == 0 or len(q) != len(p):
+            raise ValueError("need at least one kernel, with as many quaternions as positions")
+        self.p_ = p
+        self.q_ = q / np.linalg.norm(q, axis=1, keepdims=True)
+        if self.sigma_r is not None:
+            if r is None:
+                raise ValueError("this density has a feature part: fit needs r")
+            self.r_ = np.asarray(r, float).reshape(len(p), -1)
+            self.sigma_r_ = np.broadcast_to(np.asarray(self.sigma_r, float), (self.r_.shape[1],)).copy()
+        else:
+            self.r_ = None
+        self.log_w_ = _normalised_log_weights(weights, len(p))
+        self.tree_ = cKDTree(self.p_)
+        return self
+
+    @property
+    def n_kernels(self) -> int:
+        return len(self.p_)
+
+    def _log_position_norm(self) -> float:
+        return -1.5 * (LOG_2PI + 2 * np.log(self.sigma_p))
+
+    def _log_feature(self, r_query: np.ndarray, r_kernel: np.ndarray) -> np.ndarray:
+        s = self.sigma_r_
+        d = (r_query - r_kernel) / s
+        return -0.5 * np.sum(d * d, axis=1) - 0.5 * len(s) * LOG_2PI - np.sum(np.log(s))
+
+    def log_kernel_terms(self, p: np.ndarray, q: np.ndarray, r: np.ndarray | None = None):
+        """Returns (i, j, log w_j K(x_i | mu_j)) for every query i and kernel j within the cut-off."""
+        tree = cKDTree(p)
+        pairs = tree.sparse_distance_matrix(self.tree_, self.cutoff * self.sigma_p, output_type="ndarray")
+        i, j, d = pairs["i"], pairs["j"], pairs["v"]
+        logk = self.log_w_[j] + self._log_position_norm() - 0.5 * (d / self.sigma_p) ** 2
+        logk += log_antipodal_vmf(q[i], self.q_[j], self.kappa)
+        if self.r_ is not None:
+            logk += self._log_feature(r[i], self.r_[j])
+        return i, j, logk
+
+    def score_samples(self, p: np.ndarray, q: np.ndarray, r: np.ndarray | None = None) -> np.ndarray:
+        """Returns log densities (n,) at poses p (n, 3), q (n, 4) (and features r (n, 2)); -inf where
+        no kernel lies within the cut-off."""
+        p = np.asarray(p, float).reshape(-1, 3)
+        q = np.asarray(q, float).reshape(-1, 4)
+        q = q / np.linalg.norm(q, axis=1, keepdims=True)
+        if self.r_ is not None:
+            if r is None:
+                raise ValueError("this density has a feature part: score_samples needs r")
+            r = np.asarray(r, float).reshape(len(p), -1)
+        out = np.full(len(p), -np.inf)
+        i, _, logk = self.log_kernel_terms(p, q, r)
+        if len(i):
+            order = np.argsort(i, kind="stable")
+            i, logk = i[order], logk[order]
+            starts = np.r_[0, np.nonzero(np.diff(i))[0] + 1]
+            peak = np.maximum.reduceat(logk, starts)
+            sums = np.add.reduceat(np.exp(logk - np.repeat(peak, np.diff(np.r_[starts, len(i)]))), starts)
+            out[i[starts]] = peak + np.log(sums)
+        return out
+
+    def sample(self, n: int, rng: np.random.Generator):
+        """Returns (p (n, 3), q (n, 4), r (n, 2) or None) drawn from the density."""
+        k = rng.choice(self.n_kernels, size=n, p=np.exp(self.log_w_))
+        p = self.p_[k] + self.sigma_p * rng.normal(size=(n, 3))
+        q = sample_vmf(self.q_[k], self.kappa, rng)
+        r = None
+        if self.r_ is not None:
+            r = self.r_[k] + self.sigma_r_ * rng.normal(size=(n, self.r_.shape[1]))
+        return p, q, r
+
+
+class JointDensity:
+    """Weighted Gaussian kernel density on joint space R^D (the hand configuration model, Eq. 12).
+
+    sigma: scalar or (D,) bandwidths, radians.
+    """
+
+    def __init__(self, sigma=0.0157):
+        self.sigma = sigma
+
+    def fit(self, h: np.ndarray, weights=None) -> "JointDensity":
+        """Stores kernels at configurations h (L, D) with the given weights."""
+        h = np.atleast_2d(np.asarray(h, float))
+        self.h_ = h
+        self.sigma_ = np.broadcast_to(np.asarray(self.sigma, float), (h.shape[1],)).copy()
+        self.log_w_ = _normalised_log_weights(weights, len(h))
+        return self
+
+    def score_samples(self, h: np.ndarray) -> np.ndarray:
+        """Returns log densities (n,) at configurations h (n, D)."""
+        h = np.atleast_2d(np.asarray(h, float))
+        d = (h[:, None, :] - self.h_[None, :, :]) / self.sigma_
+        log_norm = -0.5 * len(self.sigma_) * LOG_2PI - np.sum(np.log(self.sigma_))
+        return logsumexp(self.log_w_[None, :] - 0.5 * np.sum(d * d, axis=2), axis=1) + log_norm
+
+    def sample(self, n: int, rng: np.random.Generator) -> np.ndarray:
+        """Returns configurations (n, D) drawn from the density."""
+        k = rng.choice(len(self.h_), size=n, p=np.exp(self.log_w_))
+        return self.h_[k] + self.sigma_ * rng.normal(size=(n, self.h_.shape[1]))
