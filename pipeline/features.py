@@ -145,9 +145,9 @@ def compute_features(points: np.ndarray, normals: np.ndarray, config: FeatureCon
     E, F, G = 1 + d * d, d * e, 1 + e * e
     scale = 1.0 / np.sqrt(1 + d * d + e * e)
     L, Mf, N = 2 * a * scale, b * scale, 2 * c * scale
-    I = np.stack([np.stack([E, F], -1), np.stack([F, G], -1)], -2)
-    II = np.stack([np.stack([L, Mf], -1), np.stack([Mf, N], -1)], -2)
-    S = np.linalg.solve(I, II)
+    first = np.stack([np.stack([E, F], -1), np.stack([F, G], -1)], -2)
+    second = np.stack([np.stack([L, Mf], -1), np.stack([Mf, N], -1)], -2)
+    S = np.linalg.solve(first, second)
     # Symmetrise (S is self-adjoint in the first fundamental form, near-symmetric here).
     S = 0.5 * (S + np.swapaxes(S, 1, 2))
     vals, vecs = np.linalg.eigh(S)

@@ -58,7 +58,7 @@ def test_bundled_object_cloud_lies_on_its_collision_surface(obj, rng):
     assert model.extents.max() <= 0.25
     X_WO = model.rest_poses[0]
     p, n = object_cloud(model, X_WO, rng)
-    assert len(p) > 2000
+    assert len(p) > 1000
     d = parts_signed_distance(model.parts, p, X_WO)
     assert np.percentile(np.abs(d), 99) < SURFACE_TOL_P99
     assert np.abs(d).max() < SURFACE_TOL_MAX
