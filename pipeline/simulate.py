@@ -16,6 +16,7 @@ from pydrake.systems.primitives import TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
 from pipeline.errors import UserError
+from pipeline.hand import load_hand
 from pipeline.objects import cylinder_sdf
 from pipeline.refine import ArmIK
 from pipeline.scenario import Scenario
@@ -65,53 +66,97 @@ def _desired_state_source(builder, plant, model, times, q_knots, joint_names):
     return traj
 
 
-def run_scripted_grasp(
-    scenario: Scenario, meshcat=None, record: bool = True, success_height_m: float = 0.20
-) -> LiftResult:
-    """Closes the hand on the scenario's cylinder by hand-chosen joint values and lifts it with the arm.
+@dataclasses.dataclass
+class GraspMotion:
+    """What the robot does in one execution: pre-grasp, approach, close, lift, hold.
 
-    The wrist pose and the closed joint values come from scenario.scripted_grasp; the arm joints come
-    from inverse kinematics of that wrist pose and of the pose lifted by lift_m.
+    X_WH_pre, X_WH: (4, 4) wrist poses at the pre-grasp and at the grasp; q_open: (n_actuated,) the
+    hand at the pre-grasp and along the approach; q_closed: (n_actuated,) what the drives close
+    towards (past first contact, so they squeeze).
     """
-    cfg = scenario.scripted_grasp
-    h = cfg.object_height
-    X_WO = RigidTransform([*cfg.object_xy, h / 2])
-    sdf = cylinder_sdf("cylinder", cfg.object_radius, h, cfg.object_mass)
 
-    # Kinematics on a continuous plant of the same models, without the object.
+    X_WH_pre: np.ndarray
+    X_WH: np.ndarray
+    q_open: np.ndarray
+    q_closed: np.ndarray
+    settle_s: float = 0.3
+    approach_s: float = 1.0
+    close_s: float = 1.0
+    lift_s: float = 2.0
+    hold_s: float = 2.0
+    lift_m: float = 0.25
+
+
+@dataclasses.dataclass
+class Execution:
+    """The outcome of an execution, with a trace of the hand for recording demonstrations."""
+
+    result: LiftResult
+    # Samples during the closing: time (s), actuated hand joints (n_actuated,), fingers touching.
+    closing_trace: list = dataclasses.field(default_factory=list)
+    # Arm joints at the pre-grasp and at the grasp, from inverse kinematics.
+    q_arm_pre: np.ndarray | None = None
+    q_arm_grasp: np.ndarray | None = None
+
+
+class UnreachableError(Exception):
+    """A wrist pose of the motion has no inverse-kinematics solution for the arm."""
+
+
+def execute_grasp(
+    scenario: Scenario,
+    object_model: str,
+    X_WO: np.ndarray,
+    motion: GraspMotion,
+    meshcat=None,
+    record: bool = True,
+    success_height_m: float = 0.20,
+    closing_dt: float = 0.02,
+) -> Execution:
+    """Executes a grasp in simulation, judged by physics: the object is a free body on the table.
+
+    object_model: SDF file, package:// URL or SDF text of the object; X_WO (4, 4) its initial pose.
+    The arm follows inverse-kinematics solutions of the motion's wrist poses (and of the grasp pose
+    raised by lift_m), splined in joint space. Raises UnreachableError when a pose has no solution.
+    """
     ik_station = build_station(scenario, plant_config=MultibodyPlantConfig(time_step=0.0))
     hand = ik_station.hand
     ik = ArmIK(ik_station)
-    q_open = hand.preshape_vector()
-    q_closed = q_open.copy()
-    for name, value in cfg.closed.items():
-        if name not in hand.actuated_joints:
-            raise UserError(f"scripted_grasp.closed: unknown joint '{name}' of hand {hand.id}")
-        q_closed[hand.actuated_joints.index(name)] = value
-    X_WH = pose_to_transform(cfg.X_WH)
     home = np.asarray(ik_station.arm.home)
-    q_grasp = ik.solve(X_WH, q_open, home)
+    X_pre, X_grasp = RigidTransform(motion.X_WH_pre), RigidTransform(motion.X_WH)
+    q_grasp = ik.solve(X_grasp, motion.q_open, home)
     if q_grasp is None:
-        raise UserError(f"scripted_grasp.X_WH {cfg.X_WH.xyz} is out of the arm's reach")
+        raise UnreachableError("grasp")
+    q_pre = ik.solve(X_pre, motion.q_open, q_grasp)
+    if q_pre is None:
+        raise UnreachableError("pre-grasp")
     # The lift keeps the wrist's orientation and raises its position.
-    X_WH_lift = RigidTransform(X_WH.rotation(), X_WH.translation() + [0, 0, cfg.lift_m])
-    q_lift = ik.solve(X_WH_lift, q_open, q_grasp)
+    X_lift = RigidTransform(X_grasp.rotation(), X_grasp.translation() + [0, 0, motion.lift_m])
+    q_lift = ik.solve(X_lift, motion.q_closed, q_grasp)
     if q_lift is None:
-        raise UserError("the lifted wrist pose of the scripted grasp is out of the arm's reach")
+        raise UnreachableError("lift")
 
-    station = build_station(scenario, objects={"object": (sdf, X_WO)})
+    station = build_station(scenario, objects={"object": (object_model, RigidTransform(X_WO))})
     plant, builder = station.plant, station.builder
-    t_close = cfg.settle_s
-    t_closed = t_close + cfg.close_s
-    t_lifted = t_closed + cfg.lift_s
-    t_end = t_lifted + cfg.hold_s
-    times = [0.0, t_close, t_closed, t_lifted, t_end]
-    _desired_state_source(
-        builder, plant, station.arm_model, times, [q_grasp, q_grasp, q_grasp, q_lift, q_lift], station.arm.joints
-    )
-    _desired_state_source(
-        builder, plant, station.hand_model, times, [q_open, q_open, q_closed, q_closed, q_closed], hand.actuated_joints
-    )
+    t_app = motion.settle_s
+    t_close = t_app + motion.approach_s
+    t_closed = t_close + motion.close_s
+    t_lifted = t_closed + motion.lift_s
+    t_end = t_lifted + motion.hold_s
+    q_o, q_c = motion.q_open, motion.q_closed
+    knots = [
+        (0.0, q_pre, q_o),
+        (t_app, q_pre, q_o),
+        (t_close, q_grasp, q_o),
+        (t_closed, q_grasp, q_c),
+        (t_lifted, q_lift, q_c),
+        (t_end, q_lift, q_c),
+    ]
+    # A phase of zero length (no approach, say) leaves no knot of its own.
+    knots = [k for i, k in enumerate(knots) if i == 0 or k[0] > knots[i - 1][0] + 1e-9]
+    times = [k[0] for k in knots]
+    _desired_state_source(builder, plant, station.arm_model, times, [k[1] for k in knots], station.arm.joints)
+    _desired_state_source(builder, plant, station.hand_model, times, [k[2] for k in knots], hand.actuated_joints)
     visualizer = None
     if meshcat is not None:
         from pipeline.visualise import add_visualizer
@@ -121,19 +166,26 @@ def run_scripted_grasp(
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()
     plant_context = plant.GetMyMutableContextFromRoot(context)
-    plant.SetPositions(plant_context, station.arm_model, q_grasp)
-    hand_positions = _hand_positions(plant, station, q_open)
-    plant.SetPositions(plant_context, station.hand_model, hand_positions)
+    plant.SetPositions(plant_context, station.arm_model, q_pre)
+    plant.SetPositions(plant_context, station.hand_model, _hand_positions(plant, station, q_o))
     body = plant.get_body(plant.GetBodyIndices(station.objects["object"])[0])
     z0 = plant.EvalBodyPoseInWorld(plant_context, body).translation()[2]
+    hand_joints = [plant.GetJointByName(n, station.hand_model) for n in hand.actuated_joints]
     if visualizer is not None and record:
         visualizer.StartRecording()
     simulator.Initialize()
-    trace = []
+    trace, closing = [], []
     t0 = time.perf_counter()
-    for t in np.arange(0.25, t_end + 1e-9, 0.25):
+    sample_times = np.unique(
+        np.r_[np.arange(0.25, t_end + 1e-9, 0.25), np.arange(t_close, t_closed + 1e-9, closing_dt)].round(6)
+    )
+    for t in sample_times:
         simulator.AdvanceTo(float(t))
-        trace.append((float(t), float(plant.EvalBodyPoseInWorld(plant_context, body).translation()[2] - z0)))
+        if t_close - 1e-9 <= t <= t_closed + 1e-9:
+            q_now = np.array([j.get_angle(plant_context) for j in hand_joints])
+            closing.append((float(t), q_now, fingers_touching(plant, plant_context, hand, body)))
+        if abs(t / 0.25 - round(t / 0.25)) < 1e-6:
+            trace.append((float(t), float(plant.EvalBodyPoseInWorld(plant_context, body).translation()[2] - z0)))
     wall = time.perf_counter() - t0
     lift = trace[-1][1]
     fingers = fingers_touching(plant, plant_context, hand, body)
@@ -145,7 +197,7 @@ def run_scripted_grasp(
         else:
             diagram.ForcedPublish(context)
         html = meshcat.StaticHtml()
-    return LiftResult(
+    result = LiftResult(
         lift_m=lift,
         fingers_in_contact=fingers,
         success=bool(lift >= success_height_m and len(fingers) >= 2),
@@ -154,6 +206,45 @@ def run_scripted_grasp(
         height_trace=trace,
         html=html,
     )
+    return Execution(result=result, closing_trace=closing, q_arm_pre=q_pre, q_arm_grasp=q_grasp)
+
+
+def run_scripted_grasp(
+    scenario: Scenario, meshcat=None, record: bool = True, success_height_m: float = 0.20
+) -> LiftResult:
+    """Closes the hand on the scenario's cylinder by hand-chosen joint values and lifts it with the arm.
+
+    The wrist pose and the closed joint values come from scenario.scripted_grasp; the hand starts
+    open around the cylinder (no approach).
+    """
+    cfg = scenario.scripted_grasp
+    hand = load_hand(scenario.hand)
+    q_open = hand.preshape_vector()
+    q_closed = q_open.copy()
+    for name, value in cfg.closed.items():
+        if name not in hand.actuated_joints:
+            raise UserError(f"scripted_grasp.closed: unknown joint '{name}' of hand {hand.id}")
+        q_closed[hand.actuated_joints.index(name)] = value
+    X_WH = pose_to_transform(cfg.X_WH).GetAsMatrix4()
+    motion = GraspMotion(
+        X_WH_pre=X_WH,
+        X_WH=X_WH,
+        q_open=q_open,
+        q_closed=q_closed,
+        settle_s=cfg.settle_s,
+        approach_s=0.0,
+        close_s=cfg.close_s,
+        lift_s=cfg.lift_s,
+        hold_s=cfg.hold_s,
+        lift_m=cfg.lift_m,
+    )
+    sdf = cylinder_sdf("cylinder", cfg.object_radius, cfg.object_height, cfg.object_mass)
+    X_WO = RigidTransform([*cfg.object_xy, cfg.object_height / 2]).GetAsMatrix4()
+    try:
+        execution = execute_grasp(scenario, sdf, X_WO, motion, meshcat, record, success_height_m)
+    except UnreachableError as e:
+        raise UserError(f"the {e} wrist pose of the scripted grasp is out of the arm's reach") from None
+    return execution.result
 
 
 def _hand_positions(plant, station, q_act: np.ndarray) -> np.ndarray:

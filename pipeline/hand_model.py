@@ -1,0 +1,66 @@
+"""The hand configuration model (Sec. III-D, Eq. 11-12): a density over the actuated joints near
+the demonstrated approach.
+
+h(gamma) = (1 - gamma) h_g + gamma h_t for gamma in [-beta, beta]: gamma = 0 is the configuration at
+first contact h_g, gamma = 1 the one before contact h_t, and gamma < 0 extrapolates past contact
+(a tighter grip). Kernels at h(gamma) weighted by exp(-alpha ||h(gamma) - h_g||^2) (the paper) or
+exp(-|gamma|) (the authors' framework), with bandwidth sigma_h.
+"""
+
+import dataclasses
+
+import numpy as np
+
+from pipeline.density import JointDensity
+
+
+@dataclasses.dataclass
+class HandModelConfig:
+    # Range of gamma: [-beta, beta].
+    beta: float = 1.0
+    # Number of kernels along the approach.
+    n_kernels: int = 1000
+    # "framework": weights exp(-|gamma|); "paper": exp(-alpha ||h(gamma) - h_g||^2).
+    weighting: str = "framework"
+    # alpha of the paper's weighting, 1/rad^2.
+    alpha: float = 1.0
+    # Joint bandwidth, radians.
+    sigma_h: float = 0.0157
+
+
+class HandConfigurationModel:
+    """C(h_j): fit(h_t, h_g) on actuated joints (n_actuated,); score_samples and sample like a density.
+
+    Attributes after fit: h_t_, h_g_ (n_actuated,), gamma_ (K,), density_ (JointDensity).
+    """
+
+    def __init__(self, config: HandModelConfig | None = None):
+        self.config = config or HandModelConfig()
+
+    def fit(self, h_t: np.ndarray, h_g: np.ndarray) -> "HandConfigurationModel":
+        cfg = self.config
+        if cfg.weighting not in ("framework", "paper"):
+            raise ValueError(f"hand_model.weighting must be 'framework' or 'paper', not {cfg.weighting!r}")
+        self.h_t_ = np.asarray(h_t, float)
+        self.h_g_ = np.asarray(h_g, float)
+        self.gamma_ = np.linspace(-cfg.beta, cfg.beta, cfg.n_kernels)
+        h = self.configuration(self.gamma_)
+        if cfg.weighting == "framework":
+            w = np.exp(-np.abs(self.gamma_))
+        else:
+            w = np.exp(-cfg.alpha * np.sum((h - self.h_g_) ** 2, axis=1))
+        self.density_ = JointDensity(cfg.sigma_h).fit(h, w)
+        return self
+
+    def configuration(self, gamma) -> np.ndarray:
+        """Returns h(gamma): (n, n_actuated) for gamma (n,)."""
+        gamma = np.atleast_1d(np.asarray(gamma, float))[:, None]
+        return (1 - gamma) * self.h_g_ + gamma * self.h_t_
+
+    def score_samples(self, h: np.ndarray) -> np.ndarray:
+        """Returns log C(h): (n,) for actuated joint values h (n, n_actuated)."""
+        return self.density_.score_samples(h)
+
+    def sample(self, n: int, rng: np.random.Generator) -> np.ndarray:
+        """Returns (n, n_actuated) configurations drawn from C (not clamped to joint limits)."""
+        return self.density_.sample(n, rng)
