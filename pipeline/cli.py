@@ -98,6 +98,44 @@ def cmd_object(args) -> int:
     return 0
 
 
+def cmd_learn(args) -> int:
+    from pipeline.demonstration import load_demonstration
+    from pipeline.learn import learn, save
+
+    scenario = _scenario(args)
+    demo = load_demonstration(args.demo, args.hand)
+    model = learn(demo, scenario)
+    save(model, Path(args.out))
+    if not args.quiet:
+        print(f"learned {demo.name} ({demo.grasp_type}) on {demo.object.id} in {model.meta['learn_s']:.2f} s")
+        print(f"  {model.meta['features']} surface features; contact models (kernels per link):")
+        for name, k in model.kernels_per_link().items():
+            print(f"    {name:<18} {k}")
+        if model.meta["links_without_model"]:
+            print(f"  no model (too few points near): {', '.join(model.meta['links_without_model'])}")
+        print(f"wrote {args.out}")
+    return 0
+
+
+def cmd_record(args) -> int:
+    from pipeline.demonstration import demo_path, execute_demonstration, load_demonstration, record, save_demonstration
+
+    scenario = _scenario(args)
+    demo = load_demonstration(args.demo, args.hand)
+    recorded, execution = record(demo, scenario)
+    check = execute_demonstration(recorded, scenario).result
+    out = Path(args.out) if args.out else demo_path(args.demo, args.hand)
+    if not check.success and not args.force:
+        print(
+            f"not saved: executing the recorded demonstration lifted the object {check.lift_m:.3f} m "
+            f"(fingers: {', '.join(check.fingers_in_contact) or 'none'}); --force saves it anyway"
+        )
+        return 1
+    save_demonstration(recorded, out)
+    print(f"recorded {recorded.name}: executed, the object ends {check.lift_m:.3f} m up; wrote {out}")
+    return 0
+
+
 def cmd_bench_fk(args) -> int:
     from pipeline.hand import load_hand
     from pipeline.kinematics import benchmark_fk
@@ -178,6 +216,22 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("objects", help="list the objects it knows (bundled and YCB) with size and mass")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_objects)
+
+    p = sub.add_parser("learn", help="learn contact models and the hand configuration model from a demonstration")
+    _add_scenario_args(p)
+    p.add_argument("--demo", required=True, help="<type>-<object> name, a grasp type (its default) or a file")
+    p.add_argument("--hand", default="dlr_hit_2", help="whose demonstration (hand id)")
+    p.add_argument("--out", required=True, help="folder for the learned model")
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(func=cmd_learn)
+
+    p = sub.add_parser("record", help="record a demonstration's approach in simulation and check that it lifts")
+    _add_scenario_args(p)
+    p.add_argument("--demo", required=True, help="demonstration name or file (its `recording` section)")
+    p.add_argument("--hand", default="dlr_hit_2")
+    p.add_argument("--out", help="where to write it (default: over the demonstration's file)")
+    p.add_argument("--force", action="store_true", help="save even when the recorded grasp does not lift")
+    p.set_defaults(func=cmd_record)
 
     p = sub.add_parser("object", help="prepare one object (bundled id, package:// URL or mesh file) and describe it")
     p.add_argument("object", help="bundled id, package:// URL, or mesh file (.obj .stl .ply .gltf .glb)")

@@ -10,7 +10,10 @@ from pathlib import Path
 from pydrake.common.yaml import yaml_load_typed
 from pydrake.multibody.plant import MultibodyPlantConfig
 
+from pipeline.contact_model import ContactModelConfig
 from pipeline.errors import UserError
+from pipeline.features import FeatureConfig
+from pipeline.hand_model import HandModelConfig
 from pipeline.paths import models_dir
 
 
@@ -72,6 +75,18 @@ class ScriptedGraspConfig:
 
 
 @dataclasses.dataclass
+class LearningConfig:
+    # Spacing of the dense cloud sampled from a full object model, metres.
+    cloud_spacing: float = 0.002
+    # Surface features (Sec. III-B).
+    features: FeatureConfig = dataclasses.field(default_factory=FeatureConfig)
+    # Contact models (Sec. III-C).
+    contact_model: ContactModelConfig = dataclasses.field(default_factory=ContactModelConfig)
+    # Hand configuration model (Sec. III-D).
+    hand_model: HandModelConfig = dataclasses.field(default_factory=HandModelConfig)
+
+
+@dataclasses.dataclass
 class Scenario:
     # Hand description id (models/hands/<id>.yaml), path or package:// URL.
     hand: str = "dlr_hit_2"
@@ -83,6 +98,8 @@ class Scenario:
     seed: int = 0
     # Physics.
     simulation: SimulationConfig = dataclasses.field(default_factory=SimulationConfig)
+    # Learning from a demonstration.
+    learning: LearningConfig = dataclasses.field(default_factory=LearningConfig)
     # The scripted grasp that proves the models (make demo, tests).
     scripted_grasp: ScriptedGraspConfig = dataclasses.field(default_factory=ScriptedGraspConfig)
 

@@ -1,0 +1,285 @@
+"""Demonstrations: one grasp of one object, as a typed YAML file, and how to record one in Drake.
+
+A demonstration names its hand, its object (bundled id, package:// URL or mesh file) and the
+object's pose, its grasp type, and the approach: at least h_t (wrist pose and joints before
+contact) and h_g (at contact). It also keeps what it was recorded from (`recording`): the wrist
+pose at the grasp, the pre-grasp offset, the pre-shape and the closing target, so that
+`grasp-transfer record` can record it again.
+
+Demonstrations live per hand in models/demonstrations/<hand>/<type>-<object>.yaml;
+models/demonstrations/<hand>/defaults.yaml names each grasp type's default.
+"""
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import yaml
+from pydrake.common.yaml import yaml_load_typed
+
+from pipeline.errors import UserError
+from pipeline.paths import models_dir
+from pipeline.scenario import Pose
+
+GRASP_TYPES = ("rim", "pinch", "pinch_support", "power", "handle", "top")
+
+
+@dataclasses.dataclass
+class ApproachPoint:
+    # "h_t" (before contact) or "h_g" (at contact); other labels are extra waypoints.
+    label: str = ""
+    # Wrist (hand-base frame H) pose in world.
+    X_WH: Pose = dataclasses.field(default_factory=Pose)
+    # Actuated joint values, radians, by joint name.
+    joints: dict[str, float] = dataclasses.field(default_factory=dict)
+
+
+@dataclasses.dataclass
+class DemoObject:
+    # Bundled id, package:// URL or mesh file.
+    id: str = ""
+    # Which of the object's checked resting poses it stands in (0: the most probable).
+    rest_pose: int = 0
+    # Where it stands on the table: x, y (m) and a turn about the vertical (degrees).
+    xy: list[float] = dataclasses.field(default_factory=lambda: [0.1, 0.0])
+    yaw_deg: float = 0.0
+
+
+@dataclasses.dataclass
+class Recording:
+    # Wrist pose at the grasp in the object's place frame P: origin on the table under the centre
+    # of the object's footprint, axes the world's turned by the object's yaw.
+    X_PH: Pose = dataclasses.field(default_factory=Pose)
+    # The pre-grasp: the wrist moved back by this distance against the approach direction, metres.
+    approach_distance: float = 0.08
+    # Approach direction in H (unit vector the wrist moves along towards the grasp).
+    approach_direction_H: list[float] = dataclasses.field(default_factory=lambda: [1.0, 0.0, 0.0])
+    # Joint values (rad) by name the hand opens to (unlisted: the hand's open pre-shape) ...
+    preshape: dict[str, float] = dataclasses.field(default_factory=dict)
+    # ... and closes towards, past contact (unlisted: the pre-shape value).
+    closed: dict[str, float] = dataclasses.field(default_factory=dict)
+
+
+@dataclasses.dataclass
+class Demonstration:
+    # <type>-<object id>, e.g. rim-water_glass.
+    name: str = ""
+    # Hand description id.
+    hand: str = "dlr_hit_2"
+    # One of GRASP_TYPES.
+    grasp_type: str = ""
+    # The object and its pose.
+    object: DemoObject = dataclasses.field(default_factory=DemoObject)
+    # The approach, in order: h_t first, h_g last.
+    approach: list[ApproachPoint] = dataclasses.field(default_factory=list)
+    # What the approach was recorded from.
+    recording: Recording = dataclasses.field(default_factory=Recording)
+    # Where it came from (a person, a recording run, a file).
+    source: str = ""
+
+    def point(self, label: str) -> ApproachPoint:
+        for p in self.approach:
+            if p.label == label:
+                return p
+        raise UserError(
+            f"demonstration {self.name}: no approach point '{label}' (has: {[p.label for p in self.approach]})"
+        )
+
+    def joints(self, label: str, hand) -> np.ndarray:
+        """Returns the actuated joints (n_actuated,) at an approach point, in the hand's order."""
+        values = self.point(label).joints
+        unknown = [n for n in values if n not in hand.actuated_joints]
+        if unknown:
+            raise UserError(f"demonstration {self.name}: unknown joints of hand {hand.id}: {', '.join(unknown)}")
+        missing = [n for n in hand.actuated_joints if n not in values]
+        if missing:
+            raise UserError(f"demonstration {self.name}: approach point {label} lacks joints {', '.join(missing)}")
+        return np.array([values[n] for n in hand.actuated_joints])
+
+
+def demo_dir(hand_id: str) -> Path:
+    return models_dir() / "demonstrations" / hand_id
+
+
+def available_demos(hand_id: str = "dlr_hit_2") -> list[str]:
+    folder = demo_dir(hand_id)
+    return sorted(p.stem for p in folder.glob("*.yaml") if p.name != "defaults.yaml")
+
+
+def demo_path(name_or_path: str, hand_id: str = "dlr_hit_2") -> Path:
+    """Resolves --demo: a file path, a <type>-<object> name, or a grasp type alone (its default)."""
+    path = Path(name_or_path)
+    if path.suffix in (".yaml", ".yml"):
+        if not path.is_file():
+            raise UserError(f"demonstration file not found: {path}")
+        return path
+    folder = demo_dir(hand_id)
+    name = name_or_path
+    if name in GRASP_TYPES:
+        defaults_file = folder / "defaults.yaml"
+        defaults = yaml.safe_load(defaults_file.read_text()) if defaults_file.is_file() else {}
+        if name not in (defaults or {}):
+            raise UserError(f"hand {hand_id} has no default demonstration of type '{name}'")
+        name = defaults[name]
+    path = folder / f"{name}.yaml"
+    if not path.is_file():
+        known = ", ".join(available_demos(hand_id)) or "none"
+        raise UserError(f"unknown demonstration '{name_or_path}' for hand {hand_id} (known: {known})")
+    return path
+
+
+def load_demonstration(name_or_path: str, hand_id: str = "dlr_hit_2") -> Demonstration:
+    """Returns the demonstration for --demo (a name, a grasp type or a file); UserError on bad input."""
+    path = demo_path(name_or_path, hand_id)
+    try:
+        demo = yaml_load_typed(schema=Demonstration, filename=str(path))
+    except Exception as e:
+        raise UserError(f"malformed demonstration {path}: {e}") from None
+    if demo.grasp_type not in GRASP_TYPES:
+        raise UserError(f"demonstration {path}: grasp_type must be one of {', '.join(GRASP_TYPES)}")
+    return demo
+
+
+def _pose_dict(X: np.ndarray) -> dict:
+    from pydrake.math import RollPitchYaw, RotationMatrix
+
+    rpy = RollPitchYaw(RotationMatrix(X[:3, :3])).vector()
+    return {"xyz": [round(float(v), 6) for v in X[:3, 3]], "rpy_deg": [round(float(np.degrees(v)), 4) for v in rpy]}
+
+
+def save_demonstration(demo: Demonstration, path: Path) -> None:
+    """Writes a demonstration as YAML (through a temporary file)."""
+    from pipeline.visualise import write_text_atomically
+
+    def pose(p: Pose) -> dict:
+        return {"xyz": [float(v) for v in p.xyz], "rpy_deg": [float(v) for v in p.rpy_deg]}
+
+    data = {
+        "name": demo.name,
+        "hand": demo.hand,
+        "grasp_type": demo.grasp_type,
+        "source": demo.source,
+        "object": dataclasses.asdict(demo.object),
+        "recording": {
+            "X_PH": pose(demo.recording.X_PH),
+            "approach_distance": demo.recording.approach_distance,
+            "approach_direction_H": [float(v) for v in demo.recording.approach_direction_H],
+            "preshape": {k: float(v) for k, v in demo.recording.preshape.items()},
+            "closed": {k: float(v) for k, v in demo.recording.closed.items()},
+        },
+        "approach": [
+            {"label": p.label, "X_WH": pose(p.X_WH), "joints": {k: round(float(v), 6) for k, v in p.joints.items()}}
+            for p in demo.approach
+        ],
+    }
+    header = "# A demonstrated grasp (schema: pipeline/demonstration.py). `approach` is recorded by\n"
+    header += f"#   grasp-transfer record --demo {demo.name}\n"
+    write_text_atomically(path, header + yaml.safe_dump(data, sort_keys=False, width=110, default_flow_style=None))
+
+
+def place_frames(demo: Demonstration, model) -> tuple[np.ndarray, np.ndarray]:
+    """Returns (X_WP, X_WO): the place frame P (see Recording.X_PH) and the object pose, (4, 4) each."""
+    rest = model.rest_poses
+    if not 0 <= demo.object.rest_pose < len(rest):
+        raise UserError(f"demonstration {demo.name}: object {demo.object.id} has {len(rest)} resting poses")
+    X_PO = rest[demo.object.rest_pose].copy()
+    v = np.asarray(model.mesh.vertices) @ X_PO[:3, :3].T + X_PO[:3, 3]
+    X_PO[:2, 3] -= 0.5 * (v[:, :2].min(axis=0) + v[:, :2].max(axis=0))
+    c, s = np.cos(np.radians(demo.object.yaw_deg)), np.sin(np.radians(demo.object.yaw_deg))
+    X_WP = np.array([[c, -s, 0, demo.object.xy[0]], [s, c, 0, demo.object.xy[1]], [0, 0, 1, 0], [0, 0, 0, 1.0]])
+    return X_WP, X_WP @ X_PO
+
+
+def _pose_matrix(p: Pose) -> np.ndarray:
+    from pipeline.scene import pose_to_transform
+
+    return pose_to_transform(p).GetAsMatrix4()
+
+
+def _vector(hand, values: dict, base: np.ndarray) -> np.ndarray:
+    q = base.copy()
+    for name, v in values.items():
+        if name not in hand.actuated_joints:
+            raise UserError(f"unknown joint '{name}' of hand {hand.id}")
+        q[hand.actuated_joints.index(name)] = v
+    return q
+
+
+def record(demo: Demonstration, scenario, meshcat=None):
+    """Records a demonstration's approach in simulation; returns (demonstration with approach, Execution).
+
+    The wrist goes from the pre-grasp (recording.approach_distance back along the approach) to the
+    grasp with the hand in its pre-shape, then the fingers close towards recording.closed. h_t is the
+    pre-grasp (wrist and pre-shape); h_g the wrist at the grasp and the fingers where they came to
+    rest on the object. The execution goes on to lift and hold, so it also tells whether the
+    demonstrated grasp holds. Raises UserError when the hand touches nothing.
+    """
+    from pipeline.hand import load_hand
+    from pipeline.objects import load_object
+    from pipeline.simulate import GraspMotion, UnreachableError, execute_grasp
+
+    hand = load_hand(demo.hand)
+    model = load_object(demo.object.id)
+    X_WP, X_WO = place_frames(demo, model)
+    rec = demo.recording
+    X_WH = X_WP @ _pose_matrix(rec.X_PH)
+    direction = np.asarray(rec.approach_direction_H, float)
+    direction /= np.linalg.norm(direction)
+    X_WH_pre = X_WH.copy()
+    X_WH_pre[:3, 3] -= rec.approach_distance * (X_WH[:3, :3] @ direction)
+    q_open = _vector(hand, rec.preshape, hand.preshape_vector())
+    q_closed = _vector(hand, rec.closed, q_open)
+    motion = GraspMotion(X_WH_pre=X_WH_pre, X_WH=X_WH, q_open=q_open, q_closed=q_closed)
+    try:
+        execution = execute_grasp(scenario, str(model.sdf_path), X_WO, motion, meshcat=meshcat)
+    except UnreachableError as e:
+        raise UserError(f"demonstration {demo.name}: the {e} wrist pose is out of the arm's reach") from None
+    final = set(execution.closing_trace[-1][2]) if execution.closing_trace else set()
+    if not final:
+        raise UserError(f"demonstration {demo.name}: the hand touches nothing when it closes")
+    # The drives close past contact, so the fingers come to rest on the object's surface: that
+    # resting configuration is the contact configuration h_g.
+    q_g = execution.closing_trace[-1][1]
+
+    def point(label, X, q):
+        d = _pose_dict(X)
+        return ApproachPoint(
+            label=label,
+            X_WH=Pose(xyz=d["xyz"], rpy_deg=d["rpy_deg"]),
+            joints=dict(zip(hand.actuated_joints, map(float, q), strict=True)),
+        )
+
+    recorded = dataclasses.replace(
+        demo,
+        approach=[point("h_t", X_WH_pre, q_open), point("h_g", X_WH, q_g)],
+        source="recorded in Drake simulation by grasp-transfer record "
+        f"(fingers touching at h_g: {', '.join(sorted(final))})",
+    )
+    return recorded, execution
+
+
+def execute_demonstration(demo: Demonstration, scenario, squeeze_gamma: float = -1.0, meshcat=None):
+    """Executes a recorded demonstration as a transfer would: pre-grasp h_t, approach to h_g, close
+    towards the hand model's extrapolated configuration h(squeeze_gamma), lift 25 cm, hold 2 s.
+
+    Returns the Execution; its result says whether the object ended at least 0.20 m up.
+    """
+    from pipeline.hand import load_hand
+    from pipeline.kinematics import HandKinematics, make_hand_plant
+    from pipeline.objects import load_object
+    from pipeline.simulate import GraspMotion, execute_grasp
+
+    hand = load_hand(demo.hand)
+    model = load_object(demo.object.id)
+    _, X_WO = place_frames(demo, model)
+    q_t, q_g = demo.joints("h_t", hand), demo.joints("h_g", hand)
+    plant, instance = make_hand_plant(hand)
+    kin = HandKinematics(plant, instance, hand)
+    q_squeeze = kin.clamp(((1 - squeeze_gamma) * q_g + squeeze_gamma * q_t)[None])[0]
+    motion = GraspMotion(
+        X_WH_pre=_pose_matrix(demo.point("h_t").X_WH),
+        X_WH=_pose_matrix(demo.point("h_g").X_WH),
+        q_open=q_t,
+        q_closed=q_squeeze,
+    )
+    return execute_grasp(scenario, str(model.sdf_path), X_WO, motion, meshcat=meshcat)

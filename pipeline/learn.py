@@ -1,0 +1,207 @@
+"""Learning from one demonstration: the object's features, a contact model per hand link and the
+hand configuration model, and their files on disk.
+
+A learned model directory holds model.npz (the arrays) and model.json (the demonstration, the
+parameters, the versions, and per link the number of kernels), written through a temporary
+directory so that nothing half-written is left.
+"""
+
+import dataclasses
+import json
+import os
+import shutil
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from pipeline import __version__
+from pipeline.contact_model import ContactModel, learn_contact_models
+from pipeline.density import JointDensity, PoseDensity
+from pipeline.errors import UserError
+from pipeline.hand_model import HandConfigurationModel
+
+FORMAT_VERSION = 1
+
+
+@dataclasses.dataclass
+class LearnedModel:
+    """Contact models by link name, the hand configuration model, and what they came from."""
+
+    demo_name: str
+    hand_id: str
+    grasp_type: str
+    contact_models: dict  # link name -> ContactModel (fitted)
+    hand_model: HandConfigurationModel
+    # Wrist poses (4, 4) of the demonstration at h_t and h_g, in world.
+    X_WH_t: np.ndarray
+    X_WH_g: np.ndarray
+    meta: dict = dataclasses.field(default_factory=dict)
+
+    def kernels_per_link(self) -> dict[str, int]:
+        return {name: m.density_.n_kernels for name, m in self.contact_models.items()}
+
+
+def learn(demo, scenario) -> LearnedModel:
+    """Returns the LearnedModel of a demonstration (pipeline.demonstration.Demonstration).
+
+    The object's full model is sampled into a dense cloud at its demonstrated pose (without the face
+    on the table), its features computed, and each link's contact model built from the hand's pose
+    at h_g. Raises UserError when the hand touches nothing.
+    """
+    from pipeline.demonstration import _pose_matrix, place_frames
+    from pipeline.features import compute_features
+    from pipeline.hand import load_hand
+    from pipeline.kinematics import HandKinematics
+    from pipeline.link_surface import LinkSurfaces
+    from pipeline.objects import load_object, object_cloud
+
+    t0 = time.perf_counter()
+    cfg = scenario.learning
+    hand = load_hand(demo.hand)
+    if demo.hand != hand.id:
+        raise UserError(f"demonstration {demo.name} is for hand {demo.hand}")
+    model = load_object(demo.object.id)
+    _, X_WO = place_frames(demo, model)
+    rng = np.random.default_rng(scenario.seed)
+    p, n = object_cloud(model, X_WO, rng, spacing=cfg.cloud_spacing)
+    features = compute_features(p, n, cfg.features)
+    t_features = time.perf_counter() - t0
+
+    plant, scene_graph, instance = _hand_geometry_plant(hand)
+    kin = HandKinematics(plant, instance, hand)
+    surfaces = LinkSurfaces(plant, scene_graph, instance, hand.links)
+    X_WH_t, X_WH_g = _pose_matrix(demo.point("h_t").X_WH), _pose_matrix(demo.point("h_g").X_WH)
+    q_t, q_g = demo.joints("h_t", hand), demo.joints("h_g", hand)
+    X_WL = kin.links(X_WH_g[None], q_g[None])[0]
+    contact_models = learn_contact_models(features, X_WL, hand.links, surfaces, cfg.contact_model)
+    if not contact_models:
+        raise UserError(
+            f"demonstration {demo.name}: the hand touches nothing (no link has {cfg.contact_model.min_points} "
+            f"object points within {cfg.contact_model.delta * 1000:.0f} mm)"
+        )
+    hand_model = HandConfigurationModel(cfg.hand_model).fit(q_t, q_g)
+    meta = {
+        "format": FORMAT_VERSION,
+        "grasp_transfer": __version__,
+        "demo": demo.name,
+        "hand": hand.id,
+        "grasp_type": demo.grasp_type,
+        "object": demo.object.id,
+        "features": len(features),
+        "learning": _as_plain(cfg),
+        "learn_s": round(time.perf_counter() - t0, 3),
+        "features_s": round(t_features, 3),
+        "links": {name: int(m.n_points_) for name, m in contact_models.items()},
+        "links_without_model": [name for name in hand.links if name not in contact_models],
+        "versions": _versions(),
+    }
+    return LearnedModel(demo.name, hand.id, demo.grasp_type, contact_models, hand_model, X_WH_t, X_WH_g, meta)
+
+
+def _hand_geometry_plant(hand):
+    """(plant, scene_graph, model) of the hand alone, with its collision geometry, finalised."""
+    from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+    from pydrake.systems.framework import DiagramBuilder
+
+    from pipeline.hand import check_against_plant
+    from pipeline.paths import make_parser
+
+    plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(time_step=0.0), DiagramBuilder())
+    (instance,) = make_parser(plant).AddModels(url=hand.model_url)
+    check_against_plant(hand, plant, instance)
+    plant.Finalize()
+    return plant, scene_graph, instance
+
+
+def _as_plain(obj):
+    if dataclasses.is_dataclass(obj):
+        return {f.name: _as_plain(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
+    return obj
+
+
+def _versions() -> dict:
+    import numpy
+    import pydrake
+    import scipy
+
+    return {"numpy": numpy.__version__, "scipy": scipy.__version__, "drake": getattr(pydrake, "__version__", "")}
+
+
+def save(model: LearnedModel, folder: Path) -> None:
+    """Writes model.npz and model.json into `folder` (replacing it), through a temporary folder."""
+    folder = Path(folder)
+    arrays = {"X_WH_t": model.X_WH_t, "X_WH_g": model.X_WH_g}
+    hm = model.hand_model
+    arrays.update(
+        {
+            "hand/h_t": hm.h_t_,
+            "hand/h_g": hm.h_g_,
+            "hand/gamma": hm.gamma_,
+            "hand/h": hm.density_.h_,
+            "hand/log_w": hm.density_.log_w_,
+            "hand/sigma": hm.density_.sigma_,
+        }
+    )
+    links = []
+    for name, m in model.contact_models.items():
+        d = m.density_
+        links.append(
+            {"link": name, "n_points": int(m.n_points_), "sigma_p": d.sigma_p, "kappa": d.kappa, "cutoff": d.cutoff}
+        )
+        for key, value in (("p", d.p_), ("q", d.q_), ("r", d.r_), ("log_w", d.log_w_), ("sigma_r", d.sigma_r_)):
+            arrays[f"link/{name}/{key}"] = value
+    meta = dict(model.meta, links_detail=links, hand_model_config=_as_plain(hm.config))
+    folder.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(dir=folder.parent, prefix=f".{folder.name}."))
+    try:
+        np.savez(tmp / "model.npz", **arrays)
+        (tmp / "model.json").write_text(json.dumps(meta, indent=2) + "\n")
+        for f in tmp.iterdir():
+            f.chmod(0o644)
+        tmp.chmod(0o755)
+        if folder.exists():
+            shutil.rmtree(folder)
+        os.replace(tmp, folder)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+
+
+def load(folder: Path) -> LearnedModel:
+    """Reads a learned model directory written by save(); UserError on a missing or malformed one."""
+    from pipeline.contact_model import ContactModelConfig
+    from pipeline.hand_model import HandModelConfig
+
+    folder = Path(folder)
+    try:
+        meta = json.loads((folder / "model.json").read_text())
+        arrays = dict(np.load(folder / "model.npz"))
+    except FileNotFoundError:
+        raise UserError(f"{folder}: not a learned model (model.json and model.npz expected)") from None
+    except (ValueError, OSError) as e:
+        raise UserError(f"{folder}: malformed learned model ({e})") from None
+    if meta.get("format") != FORMAT_VERSION:
+        raise UserError(f"{folder}: model format {meta.get('format')} is not {FORMAT_VERSION}")
+    contact_models = {}
+    for info in meta["links_detail"]:
+        name = info["link"]
+        d = PoseDensity(sigma_p=info["sigma_p"], kappa=info["kappa"], cutoff=info["cutoff"])
+        d.sigma_r = arrays[f"link/{name}/sigma_r"]
+        d.p_, d.q_, d.r_ = (arrays[f"link/{name}/{k}"] for k in ("p", "q", "r"))
+        d.log_w_, d.sigma_r_ = arrays[f"link/{name}/log_w"], arrays[f"link/{name}/sigma_r"]
+        from scipy.spatial import cKDTree
+
+        d.tree_ = cKDTree(d.p_)
+        m = ContactModel(name, ContactModelConfig())
+        m.density_, m.n_points_ = d, info["n_points"]
+        contact_models[name] = m
+    hm = HandConfigurationModel(HandModelConfig(**meta["hand_model_config"]))
+    hm.h_t_, hm.h_g_, hm.gamma_ = arrays["hand/h_t"], arrays["hand/h_g"], arrays["hand/gamma"]
+    jd = JointDensity(arrays["hand/sigma"])
+    jd.h_, jd.log_w_, jd.sigma_ = arrays["hand/h"], arrays["hand/log_w"], arrays["hand/sigma"]
+    hm.density_ = jd
+    return LearnedModel(
+        meta["demo"], meta["hand"], meta["grasp_type"], contact_models, hm, arrays["X_WH_t"], arrays["X_WH_g"], meta
+    )
