@@ -155,8 +155,9 @@ def cmd_bench_fk(args) -> int:
 def cmd_demo(args) -> int:
     import numpy as np
 
+    from pipeline.files import write_text_atomically
     from pipeline.simulate import run_scripted_grasp
-    from pipeline.visualise import start_meshcat, write_text_atomically
+    from pipeline.visualise import start_meshcat
 
     scenario = _scenario(args)
     out = Path(args.out)

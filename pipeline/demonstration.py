@@ -149,7 +149,7 @@ def _pose_dict(X: np.ndarray) -> dict:
 
 def save_demonstration(demo: Demonstration, path: Path) -> None:
     """Writes a demonstration as YAML (through a temporary file)."""
-    from pipeline.visualise import write_text_atomically
+    from pipeline.files import write_text_atomically
 
     def pose(p: Pose) -> dict:
         return {"xyz": [float(v) for v in p.xyz], "rpy_deg": [float(v) for v in p.rpy_deg]}

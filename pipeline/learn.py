@@ -8,9 +8,6 @@ directory so that nothing half-written is left.
 
 import dataclasses
 import json
-import os
-import shutil
-import tempfile
 import time
 from pathlib import Path
 
@@ -20,6 +17,7 @@ from pipeline import __version__
 from pipeline.contact_model import ContactModel, learn_contact_models
 from pipeline.density import JointDensity, PoseDensity
 from pipeline.errors import UserError
+from pipeline.files import atomic_folder
 from pipeline.hand_model import HandConfigurationModel
 
 FORMAT_VERSION = 1
@@ -153,20 +151,9 @@ def save(model: LearnedModel, folder: Path) -> None:
         for key, value in (("p", d.p_), ("q", d.q_), ("r", d.r_), ("log_w", d.log_w_), ("sigma_r", d.sigma_r_)):
             arrays[f"link/{name}/{key}"] = value
     meta = dict(model.meta, links_detail=links, hand_model_config=_as_plain(hm.config))
-    folder.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(dir=folder.parent, prefix=f".{folder.name}."))
-    try:
+    with atomic_folder(folder) as tmp:
         np.savez(tmp / "model.npz", **arrays)
         (tmp / "model.json").write_text(json.dumps(meta, indent=2) + "\n")
-        for f in tmp.iterdir():
-            f.chmod(0o644)
-        tmp.chmod(0o755)
-        if folder.exists():
-            shutil.rmtree(folder)
-        os.replace(tmp, folder)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
 
 
 def load(folder: Path) -> LearnedModel:

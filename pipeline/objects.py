@@ -18,7 +18,6 @@ import math
 import os
 import shutil
 import sys
-import tempfile
 import time
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -27,6 +26,7 @@ import numpy as np
 from pydrake.common.yaml import yaml_load_typed
 
 from pipeline.errors import UserError
+from pipeline.files import atomic_folder, write_text_atomically
 from pipeline.paths import models_dir, resolve_url
 
 MESH_SUFFIXES = (".obj", ".stl", ".ply", ".gltf", ".glb", ".off")
@@ -557,9 +557,7 @@ def _sdf_for(name: str, mesh, mass: float, part_uris: list[str], visual_uri: str
 
 def _write_object_folder(folder: Path, name: str, mesh, parts, mass, meta: dict, visual_uri=None) -> None:
     """Writes mesh, parts, SDF and meta.json into `folder` through a temporary folder (no half results)."""
-    folder.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(dir=folder.parent, prefix=f".{folder.name}."))
-    try:
+    with atomic_folder(folder) as tmp:
         (tmp / "parts").mkdir()
         mesh.export(tmp / f"{name}.obj", include_normals=True)
         part_uris = []
@@ -568,16 +566,6 @@ def _write_object_folder(folder: Path, name: str, mesh, parts, mass, meta: dict,
             part_uris.append(f"parts/part_{k:02d}.obj")
         (tmp / f"{name}.sdf").write_text(_sdf_for(name, mesh, mass, part_uris, visual_uri))
         (tmp / "meta.json").write_text(json.dumps(meta, indent=2) + "\n")
-        for p in tmp.rglob("*"):
-            if p.is_file():
-                p.chmod(0o644)
-        tmp.chmod(0o755)
-        if folder.exists():
-            shutil.rmtree(folder)
-        os.replace(tmp, folder)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
 
 
 def verify_rest_poses(model: "ObjectModel", candidates: np.ndarray, tol_m: float = 0.004, tol_deg: float = 3.0):
@@ -608,10 +596,7 @@ def _settled_meta(folder: Path, name: str, rest: str, mass: float, meta: dict) -
     if len(poses) == 0:
         raise UserError(f"{meta.get('source', name)}: no pose found in which the object rests on the table")
     meta = dict(meta, rest_poses=np.round(poses, 9).tolist(), rest_check=report)
-    tmp = folder / ".meta.json.tmp"
-    tmp.write_text(json.dumps(meta, indent=2) + "\n")
-    tmp.chmod(0o644)
-    os.replace(tmp, folder / "meta.json")
+    write_text_atomically(folder / "meta.json", json.dumps(meta, indent=2) + "\n")
 
 
 # ----------------------------------------------------------------------------------------------

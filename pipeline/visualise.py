@@ -1,9 +1,5 @@
 """Meshcat views (Drake's own Meshcat, on localhost only): live scenes and standalone HTML replays."""
 
-import os
-import tempfile
-from pathlib import Path
-
 from pydrake.geometry import Meshcat, MeshcatParams, MeshcatVisualizer, MeshcatVisualizerParams, Role
 
 
@@ -27,20 +23,3 @@ def add_visualizer(builder, scene_graph, meshcat: Meshcat):
         MeshcatVisualizerParams(role=Role.kProximity, prefix="collision", visible_by_default=False),
     )
     return vis
-
-
-def write_text_atomically(path: Path, text: str) -> None:
-    """Writes `text` to `path` through a temporary file in the same folder, so no half file is left."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; results are for everyone to read
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
