@@ -1,0 +1,33 @@
+# A demonstrated grasp (schema: pipeline/demonstration.py). `approach` is recorded by
+#   grasp-transfer record --demo pinch_support-tablet_tube
+name: pinch_support-tablet_tube
+hand: dlr_hit_2
+grasp_type: pinch_support
+source: 'recorded in Drake simulation by grasp-transfer record (fingers touching at h_g: index, middle, thumb)'
+object:
+  id: tablet_tube
+  rest_pose: 0
+  xy: [0.1, 0.0]
+  yaw_deg: 0.0
+recording:
+  X_PH:
+    xyz: [-0.027, 0.02, 0.22]
+    rpy_deg: [180.0, 0.0, 0.0]
+  approach_distance: 0.06
+  approach_direction_H: [0.0, 0.0, 1.0]
+  preshape: {thumb_j1: 0.5, thumb_j2: 0.35}
+  closed: {thumb_j1: 1.45, thumb_j2: 0.9, index_j1: 0.25, index_j2: 0.5, middle_j1: 0.25, middle_j2: 0.5}
+approach:
+- label: h_t
+  X_WH:
+    xyz: [0.073, 0.02, 0.28]
+    rpy_deg: [180.0, -0.0, 0.0]
+  joints: {thumb_j0: 0.0, thumb_j1: 0.5, thumb_j2: 0.35, index_j0: 0.0, index_j1: 0.1, index_j2: 0.0, middle_j0: 0.0,
+    middle_j1: 0.1, middle_j2: 0.0, ring_j0: 0.0, ring_j1: 0.1, ring_j2: 0.0, little_j0: 0.0, little_j1: 0.1, little_j2: 0.0}
+- label: h_g
+  X_WH:
+    xyz: [0.073, 0.02, 0.22]
+    rpy_deg: [180.0, -0.0, 0.0]
+  joints: {thumb_j0: -0.150286, thumb_j1: 0.506521, thumb_j2: 0.665801, index_j0: -0.02812, index_j1: 0.225395,
+    index_j2: 0.491874, middle_j0: 0.042191, middle_j1: 0.061027, middle_j2: 0.352544, ring_j0: -2.0e-06, ring_j1: 0.100003,
+    ring_j2: 1.0e-06, little_j0: -2.0e-06, little_j1: 0.100003, little_j2: 1.0e-06}
