@@ -4,3 +4,4 @@ pinch: pinch-coke_bottle
 pinch_support: pinch_support-tablet_tube
 power: power-dumpling_box
 top: top-mug_1
+handle: handle-mug_1
