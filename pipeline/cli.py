@@ -122,6 +122,12 @@ def cmd_record(args) -> int:
 
     scenario = _scenario(args)
     demo = load_demonstration(args.demo, args.hand)
+    if args.interactive:
+        from pipeline.visualise import InteractiveRecorder, start_meshcat
+
+        out = Path(args.out) if args.out else demo_path(args.demo, args.hand)
+        InteractiveRecorder(demo, scenario, start_meshcat(args.port), out).run()
+        return 0
     recorded, execution = record(demo, scenario)
     check = execute_demonstration(recorded, scenario).result
     out = Path(args.out) if args.out else demo_path(args.demo, args.hand)
@@ -232,6 +238,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--hand", default="dlr_hit_2")
     p.add_argument("--out", help="where to write it (default: over the demonstration's file)")
     p.add_argument("--force", action="store_true", help="save even when the recorded grasp does not lift")
+    p.add_argument("--interactive", action="store_true", help="set the wrist and pre-shape with Meshcat sliders")
+    p.add_argument("--port", type=int, help="Meshcat port (localhost only)")
     p.set_defaults(func=cmd_record)
 
     p = sub.add_parser("object", help="prepare one object (bundled id, package:// URL or mesh file) and describe it")

@@ -134,3 +134,27 @@ def test_learn_bad_input_is_one_line_exit_2(tmp_path, edit, needle):
     assert r.returncode == 2 and needle in r.stderr, r.stderr
     assert len(r.stderr.strip().splitlines()) == 1 and "Traceback" not in r.stderr
     assert not out.exists()
+
+
+@pytest.mark.slow
+def test_interactive_recorder_follows_the_sliders_and_saves(tmp_path):
+    from pipeline.visualise import InteractiveRecorder, start_meshcat
+
+    demo = load_demonstration("pinch_support-tablet_tube")
+    meshcat = start_meshcat()
+    out = tmp_path / "demo.yaml"
+    rec = InteractiveRecorder(demo, load_scenario(), meshcat, out)
+    meshcat.SetSliderValue("wrist z (m)", 0.30)
+    meshcat.SetSliderValue("index_j1", 0.4)
+    rec.step()
+    plant_context = rec.plant.GetMyContextFromRoot(rec.context)
+    palm = rec.plant.GetBodyByName("palm")
+    assert rec.plant.EvalBodyPoseInWorld(plant_context, palm).translation()[2] == pytest.approx(0.30)
+    assert rec.plant.GetJointByName("index_j1").get_angle(plant_context) == pytest.approx(0.4)
+    assert rec.plant.GetJointByName("index_j3").get_angle(plant_context) == pytest.approx(0.0)  # j2 stays 0
+    # The demonstration's own recording values: pressing the button saves a grasp that lifts.
+    meshcat.SetSliderValue("wrist z (m)", demo.recording.X_PH.xyz[2])
+    meshcat.SetSliderValue("index_j1", rec.hand.preshape_vector()[rec.hand.actuated_joints.index("index_j1")])
+    result = rec.close_and_save()
+    assert result.success and out.is_file()
+    assert load_demonstration(str(out)).point("h_g").joints
