@@ -32,6 +32,10 @@ class ApproachPoint:
     X_WH: Pose = dataclasses.field(default_factory=Pose)
     # Actuated joint values, radians, by joint name.
     joints: dict[str, float] = dataclasses.field(default_factory=dict)
+    # The object's pose at this point, relative to the wrist pose X_WH as it really was in the
+    # recording (the closing fingers may move it, the arm yields a little); None: where `object`
+    # puts it.
+    X_WO: Pose | None = None
 
 
 @dataclasses.dataclass
@@ -169,6 +173,7 @@ def save_demonstration(demo: Demonstration, path: Path) -> None:
         },
         "approach": [
             {"label": p.label, "X_WH": pose(p.X_WH), "joints": {k: round(float(v), 6) for k, v in p.joints.items()}}
+            | ({"X_WO": pose(p.X_WO)} if p.X_WO is not None else {})
             for p in demo.approach
         ],
     }
@@ -235,15 +240,23 @@ def record(demo: Demonstration, scenario, meshcat=None):
     except UnreachableError as e:
         raise UserError(f"demonstration {demo.name}: the {e} wrist pose is out of the arm's reach") from None
     final = set(execution.closing_trace[-1][2]) if execution.closing_trace else set()
+    # Where the object and the hand actually were then: the arm's drives yield a little under
+    # contact and the fingers may have moved the object. The demonstration keeps the commanded wrist
+    # pose (what execution commands again) and the object's pose relative to it as it really was,
+    # so that learning sees the true hand-object relation.
+    X_WO_act, X_WH_act = execution.closing_trace[-1][3:5]
+    X_WO_g = X_WH @ np.linalg.inv(X_WH_act) @ X_WO_act
     if not final:
         raise UserError(f"demonstration {demo.name}: the hand touches nothing when it closes")
     # The drives close past contact, so the fingers come to rest on the object's surface: that
     # resting configuration is the contact configuration h_g.
     q_g = execution.closing_trace[-1][1]
 
-    def point(label, X, q):
+    def point(label, X, q, X_WO=None):
         d = _pose_dict(X)
+        o = _pose_dict(X_WO) if X_WO is not None else None
         return ApproachPoint(
+            X_WO=None if o is None else Pose(xyz=o["xyz"], rpy_deg=o["rpy_deg"]),
             label=label,
             X_WH=Pose(xyz=d["xyz"], rpy_deg=d["rpy_deg"]),
             joints=dict(zip(hand.actuated_joints, map(float, q), strict=True)),
@@ -251,7 +264,7 @@ def record(demo: Demonstration, scenario, meshcat=None):
 
     recorded = dataclasses.replace(
         demo,
-        approach=[point("h_t", X_WH_pre, q_open), point("h_g", X_WH, q_g)],
+        approach=[point("h_t", X_WH_pre, q_open), point("h_g", X_WH, q_g, X_WO_g)],
         source="recorded in Drake simulation by grasp-transfer record "
         f"(fingers touching at h_g: {', '.join(sorted(final))})",
     )

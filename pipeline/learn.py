@@ -62,6 +62,9 @@ def learn(demo, scenario) -> LearnedModel:
         raise UserError(f"demonstration {demo.name} is for hand {demo.hand}")
     model = load_object(demo.object.id)
     _, X_WO = place_frames(demo, model)
+    # The hand's contacts are relative to the object where it was at contact (h_g).
+    if demo.point("h_g").X_WO is not None:
+        X_WO = _pose_matrix(demo.point("h_g").X_WO)
     rng = np.random.default_rng(scenario.seed)
     p, n = object_cloud(model, X_WO, rng, spacing=cfg.cloud_spacing)
     features = compute_features(p, n, cfg.features)

@@ -77,7 +77,7 @@ class ScriptedGraspConfig:
 @dataclasses.dataclass
 class LearningConfig:
     # Spacing of the dense cloud sampled from a full object model, metres.
-    cloud_spacing: float = 0.002
+    cloud_spacing: float = 0.0015
     # Surface features (Sec. III-B).
     features: FeatureConfig = dataclasses.field(default_factory=FeatureConfig)
     # Contact models (Sec. III-C).

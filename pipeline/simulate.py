@@ -92,7 +92,8 @@ class Execution:
     """The outcome of an execution, with a trace of the hand for recording demonstrations."""
 
     result: LiftResult
-    # Samples during the closing: time (s), actuated hand joints (n_actuated,), fingers touching.
+    # Samples during the closing: time (s), actuated hand joints (n_actuated,), fingers touching,
+    # and the object's and the hand base's actual poses X_WO, X_WH (4, 4).
     closing_trace: list = dataclasses.field(default_factory=list)
     # Arm joints at the pre-grasp and at the grasp, from inverse kinematics.
     q_arm_pre: np.ndarray | None = None
@@ -171,6 +172,7 @@ def execute_grasp(
     body = plant.get_body(plant.GetBodyIndices(station.objects["object"])[0])
     z0 = plant.EvalBodyPoseInWorld(plant_context, body).translation()[2]
     hand_joints = [plant.GetJointByName(n, station.hand_model) for n in hand.actuated_joints]
+    palm = plant.GetBodyByName(hand.base_link, station.hand_model)
     if visualizer is not None and record:
         visualizer.StartRecording()
     simulator.Initialize()
@@ -183,7 +185,10 @@ def execute_grasp(
         simulator.AdvanceTo(float(t))
         if t_close - 1e-9 <= t <= t_closed + 1e-9:
             q_now = np.array([j.get_angle(plant_context) for j in hand_joints])
-            closing.append((float(t), q_now, fingers_touching(plant, plant_context, hand, body)))
+            X_WO_now = plant.EvalBodyPoseInWorld(plant_context, body).GetAsMatrix4()
+            X_WH_now = plant.EvalBodyPoseInWorld(plant_context, palm).GetAsMatrix4()
+            touching = fingers_touching(plant, plant_context, hand, body)
+            closing.append((float(t), q_now, touching, X_WO_now, X_WH_now))
         if abs(t / 0.25 - round(t / 0.25)) < 1e-6:
             trace.append((float(t), float(plant.EvalBodyPoseInWorld(plant_context, body).translation()[2] - z0)))
     wall = time.perf_counter() - t0

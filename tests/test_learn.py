@@ -22,7 +22,7 @@ def test_contact_models_of_the_links_that_touch(learned):
     kernels = learned.kernels_per_link()
     assert len(kernels) >= 5 and all(k >= 50 for k in kernels.values())
     # The fingertips on the box's sides have models; links far from the box drop out.
-    assert "thumb_distal" in kernels and "index_proximal" in kernels
+    assert "thumb_distal" in kernels and any(k.startswith("index_") for k in kernels)
     assert set(learned.meta["links_without_model"]).isdisjoint(kernels)
 
 
@@ -46,6 +46,8 @@ def test_kernel_centres_put_the_link_back_on_its_pose(learned):
 
     obj = load_object(demo.object.id)
     _, X_WO = place_frames(demo, obj)
+    if demo.point("h_g").X_WO is not None:  # where the object really was at contact
+        X_WO = _pose_matrix(demo.point("h_g").X_WO)
     p, n = object_cloud(obj, X_WO, np.random.default_rng(scenario.seed), spacing=scenario.learning.cloud_spacing)
     F = compute_features(p, n, scenario.learning.features)
     m = learned.contact_models["thumb_distal"]

@@ -32,3 +32,6 @@ approach:
   joints: {thumb_j0: 0.031164, thumb_j1: 0.884598, thumb_j2: 0.567431, index_j0: 0.002791, index_j1: 0.463855, index_j2: 0.899616,
     middle_j0: 0.020657, middle_j1: 1.452011, middle_j2: 1.100008, ring_j0: -0.0, ring_j1: 1.400005, ring_j2: 1.100003,
     little_j0: -0.0, little_j1: 1.400005, little_j2: 1.100003}
+  X_WO:
+    xyz: [0.297804, -0.008486, 0.006047]
+    rpy_deg: [-1.5596, -7.3122, 93.6854]

@@ -32,3 +32,6 @@ approach:
   joints: {thumb_j0: -0.129666, thumb_j1: -6.0e-06, thumb_j2: 0.425726, index_j0: 0.045768, index_j1: 0.02919, index_j2: 0.452418,
     middle_j0: 0.137711, middle_j1: 0.106382, middle_j2: 0.502327, ring_j0: 0.103189, ring_j1: 0.371867, ring_j2: 0.690084,
     little_j0: 3.0e-06, little_j1: 0.500114, little_j2: 0.799703}
+  X_WO:
+    xyz: [0.110506, -0.007878, 0.00723]
+    rpy_deg: [-4.0637, 0.2181, -11.2291]

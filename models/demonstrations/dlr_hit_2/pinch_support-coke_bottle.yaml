@@ -31,3 +31,6 @@ approach:
   joints: {thumb_j0: -0.231358, thumb_j1: -0.0, thumb_j2: 0.56025, index_j0: -0.03648, index_j1: 0.068301, index_j2: 0.461859,
     middle_j0: 0.110185, middle_j1: 0.107718, middle_j2: 0.466965, ring_j0: -1.6e-05, ring_j1: 0.100016, ring_j2: 7.0e-06,
     little_j0: -1.5e-05, little_j1: 0.100018, little_j2: 7.0e-06}
+  X_WO:
+    xyz: [0.133514, -0.004855, 0.010539]
+    rpy_deg: [-4.3727, -11.9118, 1.4233]

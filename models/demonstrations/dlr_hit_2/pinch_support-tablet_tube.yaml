@@ -31,3 +31,6 @@ approach:
   joints: {thumb_j0: -0.150286, thumb_j1: 0.506521, thumb_j2: 0.665801, index_j0: -0.02812, index_j1: 0.225395,
     index_j2: 0.491874, middle_j0: 0.042191, middle_j1: 0.061027, middle_j2: 0.352544, ring_j0: -2.0e-06, ring_j1: 0.100003,
     ring_j2: 1.0e-06, little_j0: -2.0e-06, little_j1: 0.100003, little_j2: 1.0e-06}
+  X_WO:
+    xyz: [0.11529, 0.009167, 0.013706]
+    rpy_deg: [-0.4537, -14.4476, 14.3971]

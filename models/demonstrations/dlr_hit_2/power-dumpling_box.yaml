@@ -32,3 +32,6 @@ approach:
   joints: {thumb_j0: 0.261801, thumb_j1: 0.043058, thumb_j2: 0.528135, index_j0: 0.095496, index_j1: 0.298414, index_j2: 0.630351,
     middle_j0: 0.217911, middle_j1: 0.491341, middle_j2: 0.635897, ring_j0: 0.021801, ring_j1: 0.652711, ring_j2: 0.803755,
     little_j0: -4.4e-05, little_j1: 0.600241, little_j2: 0.799767}
+  X_WO:
+    xyz: [0.090269, 0.080103, 0.06277]
+    rpy_deg: [-94.7922, 7.9078, -77.0079]

@@ -33,3 +33,6 @@ approach:
   joints: {thumb_j0: -0.061743, thumb_j1: 0.900537, thumb_j2: 0.124396, index_j0: 0.02372, index_j1: 0.144791, index_j2: 0.378492,
     middle_j0: 0.013198, middle_j1: 0.124286, middle_j2: 0.402528, ring_j0: 0.08293, ring_j1: 0.179899, ring_j2: 0.396775,
     little_j0: 0.022433, little_j1: 0.266261, little_j2: 0.493753}
+  X_WO:
+    xyz: [0.104671, 0.014771, 0.020997]
+    rpy_deg: [0.8884, -20.4076, 8.2198]

@@ -32,3 +32,6 @@ approach:
   joints: {thumb_j0: -0.045552, thumb_j1: 0.937693, thumb_j2: 0.070723, index_j0: 0.005851, index_j1: 0.165848,
     index_j2: 0.405316, middle_j0: 0.094467, middle_j1: 0.117539, middle_j2: 0.352469, ring_j0: 0.06323, ring_j1: 0.151482,
     ring_j2: 0.402247, little_j0: 0.0, little_j1: 0.300096, little_j2: 0.49982}
+  X_WO:
+    xyz: [0.120703, 0.019407, 0.012033]
+    rpy_deg: [-1.815, -13.9638, 28.9447]

@@ -33,3 +33,6 @@ approach:
   joints: {thumb_j0: -0.158436, thumb_j1: -2.4e-05, thumb_j2: 0.371148, index_j0: 0.147144, index_j1: -2.0e-06,
     index_j2: 0.403257, middle_j0: 0.222294, middle_j1: -1.0e-06, middle_j2: 0.401705, ring_j0: 0.21536, ring_j1: 0.094291,
     ring_j2: 0.492719, little_j0: 0.105681, little_j1: 0.322481, little_j2: 0.68248}
+  X_WO:
+    xyz: [0.09192, -0.039253, 0.006366]
+    rpy_deg: [0.7997, 5.0974, 84.258]
