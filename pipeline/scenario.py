@@ -15,6 +15,7 @@ from pipeline.errors import UserError
 from pipeline.features import FeatureConfig
 from pipeline.hand_model import HandModelConfig
 from pipeline.paths import models_dir
+from pipeline.plan import PlanConfig
 
 
 def _plant_config() -> MultibodyPlantConfig:
@@ -100,6 +101,8 @@ class Scenario:
     simulation: SimulationConfig = dataclasses.field(default_factory=SimulationConfig)
     # Learning from a demonstration.
     learning: LearningConfig = dataclasses.field(default_factory=LearningConfig)
+    # Planning on a novel object.
+    planning: PlanConfig = dataclasses.field(default_factory=PlanConfig)
     # The scripted grasp that proves the models (make demo, tests).
     scripted_grasp: ScriptedGraspConfig = dataclasses.field(default_factory=ScriptedGraspConfig)
 

@@ -160,3 +160,9 @@ def test_interactive_recorder_follows_the_sliders_and_saves(tmp_path):
     result = rec.close_and_save()
     assert result.success and out.is_file()
     assert load_demonstration(str(out)).point("h_g").joints
+
+
+def test_hand_model_fast_score_matches_the_generic_density(learned, rng):
+    hm = learned.hand_model
+    h = hm.sample(300, rng) + rng.normal(0, 0.05, (300, len(hm.h_g_)))
+    assert np.allclose(hm.score_samples(h), hm.density_.score_samples(h), atol=1e-9)

@@ -1,0 +1,243 @@
+"""Grasp optimisation (Sec. IV-B, Eq. 19): maximise log C(h_j) + sum_i log Q_i(k_i(h_w, h_j)).
+
+All candidates advance together as one batch: forward kinematics, query-density scores and
+penalties are computed for every candidate at once, and there is no Python loop per candidate.
+
+Initialisation as the paper's: a random link with a query density, its pose drawn from that
+density, a hand configuration drawn from C, and forward kinematics back to the wrist. Then simulated
+annealing in a shrinking neighbourhood of each candidate's current best: temperature T from 1 to
+0.1, steps of the wrist N(0, step_p T) in position and vMF(kappa_step / T^2) in rotation, joints
+N(0, sigma_h T); a worse move is accepted with probability exp(delta / (accept_scale T)).
+
+Each link's log density has a floor, so a link far from every kernel costs a fixed penalty instead
+of minus infinity; object points inside a link, and links below the table top, are penalised.
+"""
+
+import dataclasses
+
+import numpy as np
+from scipy.spatial import cKDTree
+from scipy.spatial.transform import Rotation
+
+from pipeline.density import sample_vmf
+
+
+@dataclasses.dataclass
+class OptimiseConfig:
+    # Candidates annealed to the end (the paper's 1000 restarts).
+    candidates: int = 1000
+    # Initial samples drawn before the best `candidates` of them are annealed.
+    initial_samples: int = 5000
+    # Annealing steps.
+    steps: int = 200
+    # Temperature schedule, linear from t_start to t_end.
+    t_start: float = 1.0
+    t_end: float = 0.1
+    # Wrist step at temperature 1: position (m) and rotation concentration.
+    step_p: float = 0.004
+    kappa_step: float = 2000.0
+    # Joint step at temperature 1, radians.
+    step_joints: float = 0.03
+    # Acceptance scale of worse moves (log-likelihood units).
+    accept_scale: float = 0.5
+    # Floor of each link's log density (a link far from every kernel costs this).
+    log_floor: float = -20.0
+    # Penetration penalty per metre of depth, summed over probes (log-likelihood units).
+    penetration_weight: float = 2000.0
+    # Height of the table top in world, metres.
+    table_z: float = 0.0
+    # Object points kept for the penetration check.
+    collision_points: int = 3000
+
+
+class LinkProbes:
+    """Spheres inside each link (link frame), for fast penetration checks against a point cloud.
+
+    centres: list of (k_i, 3) arrays, radii: list of (k_i,) arrays; from the link surfaces' shapes.
+    """
+
+    def __init__(self, surfaces, spacing: float = 0.01):
+        self.centres, self.radii = [], []
+        for shapes in surfaces._shapes:
+            c, r = [], []
+            for s in shapes:
+                X = s.X_LG
+                if s.kind in ("capsule", "cylinder"):
+                    radius, h = s.params
+                    n = max(2, int(np.ceil(2 * h / spacing)) + 1)
+                    z = np.linspace(-h, h, n)
+                    pts = np.stack([np.zeros(n), np.zeros(n), z], 1)
+                    c.append(pts @ X[:3, :3].T + X[:3, 3])
+                    r.append(np.full(n, radius))
+                elif s.kind == "sphere":
+                    c.append(X[None, :3, 3])
+                    r.append(np.array([s.params[0]]))
+                elif s.kind == "box":
+                    e = np.asarray(s.params)
+                    thin = int(np.argmin(e))
+                    others = [k for k in range(3) if k != thin]
+                    g = [
+                        np.linspace(-e[k] + e[thin], e[k] - e[thin], max(1, int(np.ceil(2 * e[k] / spacing))))
+                        for k in others
+                    ]
+                    a, b = np.meshgrid(*g, indexing="ij")
+                    pts = np.zeros((a.size, 3))
+                    pts[:, others[0]], pts[:, others[1]] = a.ravel(), b.ravel()
+                    c.append(pts @ X[:3, :3].T + X[:3, 3])
+                    r.append(np.full(a.size, e[thin]))
+            self.centres.append(np.concatenate(c) if c else np.zeros((0, 3)))
+            self.radii.append(np.concatenate(r) if r else np.zeros(0))
+
+
+@dataclasses.dataclass
+class Problem:
+    """What the optimiser needs: query densities per link, the hand model, kinematics, the object."""
+
+    kin: object  # HandKinematics
+    hand_model: object  # HandConfigurationModel
+    query: dict  # link name -> PoseDensity (world)
+    probes: LinkProbes  # in the order of kin.hand.links
+    p_WO: np.ndarray  # (m, 3) object points for collision
+    n_WO: np.ndarray  # (m, 3) their outward normals
+    config: OptimiseConfig
+
+    def __post_init__(self):
+        self.links = [name for name in self.kin.hand.links if name in self.query]
+        self.link_index = [self.kin.hand.links.index(n) for n in self.links]
+        self.tree = cKDTree(self.p_WO)
+
+
+def score(problem: Problem, X_WH: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Returns (total (n,), per-link log densities (n, L')) of candidates X_WH (n, 4, 4), q (n, D).
+
+    total = log C(q) + sum of floored link log densities - penetration penalty.
+    """
+    cfg = problem.config
+    X_WL = problem.kin.links(X_WH, q)  # (n, L, 4, 4)
+    per_link = np.empty((len(X_WH), len(problem.links)))
+    for k, (name, i) in enumerate(zip(problem.links, problem.link_index, strict=True)):
+        X = X_WL[:, i]
+        quat = Rotation.from_matrix(X[:, :3, :3]).as_quat()
+        per_link[:, k] = np.maximum(problem.query[name].score_samples(X[:, :3, 3], quat), cfg.log_floor)
+    total = problem.hand_model.score_samples(q) + per_link.sum(axis=1)
+    return total - cfg.penetration_weight * penetration(problem, X_WL), per_link
+
+
+def penetration(problem: Problem, X_WL: np.ndarray) -> np.ndarray:
+    """Returns (n,) summed penetration depth (m) of the links' probe spheres into the object (by its
+    cloud and normals) and below the table top."""
+    cfg = problem.config
+    n = len(X_WL)
+    depth = np.zeros(n)
+    for i, (c, r) in enumerate(zip(problem.probes.centres, problem.probes.radii, strict=True)):
+        if len(c) == 0:
+            continue
+        X = X_WL[:, i]
+        p = np.einsum("nij,kj->nki", X[:, :3, :3], c) + X[:, None, :3, 3]  # (n, k, 3)
+        flat = p.reshape(-1, 3)
+        dist, idx = problem.tree.query(flat, distance_upper_bound=float(r.max()) + 0.01)
+        hit = np.isfinite(dist)
+        signed = np.full(len(flat), np.inf)
+        signed[hit] = np.einsum("ij,ij->i", flat[hit] - problem.p_WO[idx[hit]], problem.n_WO[idx[hit]])
+        rr = np.tile(r, n)
+        into_object = np.clip(rr - signed, 0.0, None)
+        into_object[~hit] = 0.0
+        below_table = np.clip(cfg.table_z - (flat[:, 2] - rr), 0.0, None)
+        depth += (into_object + below_table).reshape(n, -1).sum(axis=1)
+    return depth
+
+
+def _wrist_from_link(kin, link_index: np.ndarray, X_WL: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Returns X_WH (n, 4, 4) that puts link link_index[i] at X_WL[i] with joints q[i]."""
+    X_HL = kin.links(np.tile(np.eye(4), (len(q), 1, 1)), q)[np.arange(len(q)), link_index]
+    return X_WL @ np.linalg.inv(X_HL)
+
+
+def initialise(problem: Problem, n: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """Returns (X_WH (n, 4, 4), q (n, D)) by the paper's steps 1-4."""
+    kin = problem.kin
+    which = rng.integers(0, len(problem.links), n)
+    X_WL = np.tile(np.eye(4), (n, 1, 1))
+    for k, name in enumerate(problem.links):
+        sel = which == k
+        if sel.any():
+            p, quat, _ = problem.query[name].sample(int(sel.sum()), rng)
+            X_WL[sel, :3, :3] = Rotation.from_quat(quat).as_matrix()
+            X_WL[sel, :3, 3] = p
+    q = kin.clamp(problem.hand_model.sample(n, rng))
+    link_index = np.asarray(problem.link_index)[which]
+    return _wrist_from_link(kin, link_index, X_WL, q), q
+
+
+def _perturb(X_WH, q, T, cfg, kin, rng):
+    n = len(q)
+    X = X_WH.copy()
+    X[:, :3, 3] += cfg.step_p * T * rng.normal(size=(n, 3))
+    dq = sample_vmf(np.tile([0.0, 0.0, 0.0, 1.0], (n, 1)), cfg.kappa_step / T**2, rng)
+    X[:, :3, :3] = Rotation.from_quat(dq).as_matrix() @ X[:, :3, :3]
+    return X, kin.clamp(q + cfg.step_joints * T * rng.normal(size=q.shape))
+
+
+def anneal(problem: Problem, X_WH, q, rng, steps=None):
+    """Anneals every candidate together; returns (X_WH, q, score, per-link) of each one's best."""
+    cfg = problem.config
+    steps = cfg.steps if steps is None else steps
+    cur_X, cur_q = X_WH, q
+    cur_s, cur_l = score(problem, cur_X, cur_q)
+    best_X, best_q, best_s, best_l = cur_X.copy(), cur_q.copy(), cur_s.copy(), cur_l.copy()
+    for k in range(steps):
+        T = cfg.t_start + (cfg.t_end - cfg.t_start) * k / max(steps - 1, 1)
+        new_X, new_q = _perturb(cur_X, cur_q, T, cfg, problem.kin, rng)
+        new_s, new_l = score(problem, new_X, new_q)
+        accept = (new_s >= cur_s) | (rng.random(len(new_s)) < np.exp((new_s - cur_s) / (cfg.accept_scale * T)))
+        cur_X = np.where(accept[:, None, None], new_X, cur_X)
+        cur_q = np.where(accept[:, None], new_q, cur_q)
+        cur_s = np.where(accept, new_s, cur_s)
+        cur_l = np.where(accept[:, None], new_l, cur_l)
+        better = cur_s > best_s
+        best_X[better], best_q[better], best_s[better], best_l[better] = (
+            cur_X[better],
+            cur_q[better],
+            cur_s[better],
+            cur_l[better],
+        )
+    return best_X, best_q, best_s, best_l
+
+
+def optimise(problem: Problem, rng: np.random.Generator):
+    """Returns (X_WH (c, 4, 4), q (c, D), score (c,), per-link (c, L')) of the annealed candidates,
+    best first: initial samples drawn, the best `candidates` kept and annealed."""
+    cfg = problem.config
+    X, q = initialise(problem, cfg.initial_samples, rng)
+    s, _ = score(problem, X, q)
+    keep = np.argsort(-s)[: cfg.candidates]
+    X, q, s, per_link = anneal(problem, X[keep], q[keep], rng)
+    order = np.argsort(-s)
+    return X[order], q[order], s[order], per_link[order]
+
+
+def cluster(X_WH: np.ndarray, q: np.ndarray, scores: np.ndarray, pos_tol=0.02, angle_tol_deg=20.0, joint_tol=0.3):
+    """Returns a list of clusters (dicts with 'members' and 'representative' indices), best first.
+
+    Greedy over the candidates sorted by score: a candidate joins the first cluster whose
+    representative is within pos_tol (m) and angle_tol_deg in wrist pose and joint_tol (rad, RMS) in
+    joints; otherwise it starts a cluster. The representative is each cluster's best member.
+    """
+    order = np.argsort(-scores)
+    reps: list[int] = []
+    members: list[list[int]] = []
+    quats = Rotation.from_matrix(X_WH[:, :3, :3]).as_quat()
+    cos_tol = np.cos(np.radians(angle_tol_deg) / 2)
+    for i in order:
+        if reps:
+            r = np.asarray(reps)
+            dp = np.linalg.norm(X_WH[r, :3, 3] - X_WH[i, :3, 3], axis=1)
+            dq = np.abs(quats[r] @ quats[i])
+            dj = np.sqrt(np.mean((q[r] - q[i]) ** 2, axis=1))
+            near = np.nonzero((dp < pos_tol) & (dq > cos_tol) & (dj < joint_tol))[0]
+            if len(near):
+                members[near[0]].append(int(i))
+                continue
+        reps.append(int(i))
+        members.append([int(i)])
+    return [{"representative": r, "members": m} for r, m in zip(reps, members, strict=True)]

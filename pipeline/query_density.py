@@ -1,0 +1,108 @@
+"""Query densities (Sec. IV-A, Eq. 13-17): where each hand link may be on a novel object.
+
+Monte Carlo, as the paper lists it, for link i and each of K kernels:
+  1. pick a surface feature (v_l, r_l) of the new object uniformly;
+  2. draw u from the contact model conditioned on that curvature, M_i(u | r_l): a model kernel j with
+     probability proportional to w_j N(r_l; r_j, sigma_r), then its pose (its centre, or a draw from
+     its kernel);
+  3. the kernel centre s = v_l R_z(theta) u, theta the feature's spin about its normal (a half turn
+     at random, plus a spread where the principal directions are undefined);
+  4. the kernel weight M_i(r_l) = sum_j w_j N(r_l; r_j, sigma_r).
+The result is a PoseDensity on R^3 x S^3 in the object's (world) frame.
+"""
+
+import dataclasses
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from pipeline.density import PoseDensity
+from pipeline.features import SurfaceFeatures
+
+
+@dataclasses.dataclass
+class QueryConfig:
+    # Kernels per link.
+    n_kernels: int = 5000
+    # Position bandwidth of the query kernels, metres.
+    sigma_p: float = 0.005
+    # Concentration of their orientation kernels.
+    kappa: float = 200.0
+    # Draw u from the chosen model kernel (True) or take its centre (False).
+    sample_within_kernel: bool = False
+    # Model kernels farther than this many curvature bandwidths from the feature are not chosen.
+    curvature_cutoff: float = 5.0
+    # Features whose curvature matches no model kernel are drawn again, at most this many times.
+    max_tries: int = 100
+
+
+def _rot_z(theta: np.ndarray) -> np.ndarray:
+    c, s = np.cos(theta), np.sin(theta)
+    R = np.zeros((len(theta), 3, 3))
+    R[:, 0, 0], R[:, 0, 1], R[:, 1, 0], R[:, 1, 1], R[:, 2, 2] = c, -s, s, c, 1.0
+    return R
+
+
+def build_query_density(contact_model, features: SurfaceFeatures, rng: np.random.Generator, config=None):
+    """Returns (PoseDensity of link poses X_WL in world, diagnostics dict) for one link's contact model
+    on a novel object's features (in world). Vectorised over kernels."""
+    cfg = config or QueryConfig()
+    d = contact_model.density_
+    r_model, log_w_model, sigma_r = d.r_, d.log_w_, d.sigma_r_
+    chosen_feature = np.empty(0, int)
+    chosen_model = np.empty(0, int)
+    log_weight = np.empty(0)
+    tries = 0
+    while len(chosen_feature) < cfg.n_kernels and tries < cfg.max_tries:
+        tries += 1
+        need = cfg.n_kernels - len(chosen_feature)
+        f = rng.integers(0, len(features), need)
+        # Curvature match of every candidate feature against every model kernel: (need, J).
+        z = (features.r[f, None, :] - r_model[None, :, :]) / sigma_r
+        d2 = np.sum(z * z, axis=2)
+        logk = log_w_model[None, :] - 0.5 * d2
+        logk[d2 > cfg.curvature_cutoff**2] = -np.inf
+        peak = logk.max(axis=1)
+        ok = np.isfinite(peak)
+        if not ok.any():
+            continue
+        f, logk, peak = f[ok], logk[ok], peak[ok]
+        p = np.exp(logk - peak[:, None])
+        total = p.sum(axis=1)
+        cdf = np.cumsum(p, axis=1) / total[:, None]
+        j = (cdf < rng.random(len(f))[:, None]).sum(axis=1)
+        chosen_feature = np.r_[chosen_feature, f]
+        chosen_model = np.r_[chosen_model, np.minimum(j, len(r_model) - 1)]
+        # M_i(r_l) up to the Gaussian's constant, which normalisation removes.
+        log_weight = np.r_[log_weight, peak + np.log(total)]
+    if len(chosen_feature) == 0:
+        raise ValueError(f"link {contact_model.link}: no surface feature matches its contact model")
+    n = len(chosen_feature)
+    if cfg.sample_within_kernel:
+        p_u, q_u, _ = _draw(d, chosen_model, rng)
+    else:
+        p_u, q_u = d.p_[chosen_model], d.q_[chosen_model]
+    R_u = Rotation.from_quat(q_u).as_matrix()
+    # Spin about the feature normal: 0 or pi at random, plus the feature's spread.
+    spin = features.spin[chosen_feature]
+    theta = np.where(rng.random(n) < 0.5, 0.0, np.pi) + spin * rng.normal(size=n)
+    R_F = features.R[chosen_feature] @ _rot_z(theta)
+    p_W = features.p[chosen_feature] + np.einsum("nij,nj->ni", R_F, p_u)
+    R_W = R_F @ R_u
+    q_W = Rotation.from_matrix(R_W).as_quat()
+    weights = np.exp(log_weight - log_weight.max())
+    density = PoseDensity(sigma_p=cfg.sigma_p, kappa=cfg.kappa).fit(p_W, q_W, weights=weights)
+    return density, {"kernels": n, "tries": tries}
+
+
+def _draw(d: PoseDensity, k: np.ndarray, rng):
+    from pipeline.density import sample_vmf
+
+    p = d.p_[k] + d.sigma_p * rng.normal(size=(len(k), 3))
+    q = sample_vmf(d.q_[k], d.kappa, rng)
+    return p, q, None
+
+
+def build_query_densities(model, features: SurfaceFeatures, rng: np.random.Generator, config=None) -> dict:
+    """Returns {link name: PoseDensity} for every link with a contact model in a LearnedModel."""
+    return {name: build_query_density(m, features, rng, config)[0] for name, m in model.contact_models.items()}

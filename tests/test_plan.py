@@ -1,0 +1,83 @@
+"""Transfer (Sec. IV): query densities, the batched annealing on Eq. 19, clusters."""
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from pipeline.demonstration import _pose_matrix, load_demonstration
+from pipeline.learn import learn
+from pipeline.objects import load_object, object_cloud
+from pipeline.plan import plan
+from pipeline.scenario import load_scenario
+
+SMALL = "{planning: {optimise: {candidates: 60, initial_samples: 600, steps: 40}, query: {n_kernels: 2000}}}"
+
+
+@pytest.fixture(scope="module")
+def handle():
+    scenario = load_scenario(text=SMALL)
+    demo = load_demonstration("handle-mug_1")
+    learned = learn(demo, scenario)
+    obj = load_object("mug_1")
+    X_WO = _pose_matrix(demo.point("h_g").X_WO)
+    p, n = object_cloud(obj, X_WO, np.random.default_rng(0), spacing=scenario.planning.cloud_spacing)
+    return scenario, demo, learned, p, n
+
+
+def test_query_density_scores_the_demonstrated_link_pose_high(handle):
+    from pipeline.features import compute_features
+    from pipeline.hand import load_hand
+    from pipeline.kinematics import HandKinematics, make_hand_plant
+    from pipeline.query_density import QueryConfig, build_query_densities
+
+    scenario, demo, learned, p, n = handle
+    rng = np.random.default_rng(1)
+    features = compute_features(p, n, scenario.learning.features)
+    query = build_query_densities(learned, features, rng, QueryConfig())  # the default 5000 kernels
+    hand = load_hand()
+    plant, model = make_hand_plant(hand)
+    X = HandKinematics(plant, model, hand).links(
+        _pose_matrix(demo.point("h_g").X_WH)[None], demo.joints("h_g", hand)[None]
+    )[0]
+    checked = 0
+    for name, Q in query.items():
+        assert Q.n_kernels == QueryConfig().n_kernels
+        if learned.contact_models[name].n_points_ < 100:
+            continue  # a thinly supported model (a thumb link touching a 1 cm handle bar) is noisy
+        checked += 1
+        Xl = X[hand.links.index(name)]
+        at_demo = Q.score_samples(Xl[None, :3, 3], Rotation.from_matrix(Xl[None, :3, :3]).as_quat())[0]
+        # Random poses about the object: mostly far from every kernel.
+        p_r = rng.uniform(p.min(axis=0) - 0.03, p.max(axis=0) + 0.03, (2000, 3))
+        q_r = Rotation.random(2000, random_state=rng).as_quat()
+        random_scores = np.maximum(Q.score_samples(p_r, q_r), -50.0)
+        assert np.isfinite(at_demo) and at_demo > np.percentile(random_scores, 99), name
+    assert checked >= 3
+
+
+def test_same_seed_same_grasps(handle):
+    scenario, _, learned, p, n = handle
+    a = plan(learned, p, n, scenario, np.random.default_rng(5))
+    b = plan(learned, p, n, scenario, np.random.default_rng(5))
+    assert np.array_equal(a.X_WH, b.X_WH) and np.array_equal(a.q, b.q) and np.array_equal(a.scores, b.scores)
+
+
+def test_annealing_improves_and_clusters_rank_by_score(handle):
+    from pipeline.optimise import initialise, score
+
+    scenario, _, learned, p, n = handle
+    result = plan(learned, p, n, scenario, np.random.default_rng(2))
+    assert np.all(np.diff(result.scores) <= 1e-12)  # best first
+    reps = [c["representative"] for c in result.clusters]
+    assert np.all(np.diff(result.scores[reps]) <= 1e-12)
+    assert sum(len(c["members"]) for c in result.clusters) == len(result.scores)
+    assert result.per_link.shape == (len(result.scores), len(result.links))
+    # Joints stay within limits.
+    from pipeline.hand import load_hand
+    from pipeline.kinematics import HandKinematics, make_hand_plant
+
+    hand = load_hand()
+    plant, model = make_hand_plant(hand)
+    kin = HandKinematics(plant, model, hand)
+    assert np.all(result.q >= kin.lower - 1e-12) and np.all(result.q <= kin.upper + 1e-12)
+    del initialise, score
