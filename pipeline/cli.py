@@ -142,6 +142,51 @@ def cmd_record(args) -> int:
     return 0
 
 
+def cmd_plan(args) -> int:
+    import numpy as np
+
+    from pipeline.files import write_text_atomically
+    from pipeline.hand import load_hand
+    from pipeline.learn import learn, load
+    from pipeline.objects import load_object, object_cloud
+    from pipeline.plan import object_pose, plan, to_json
+
+    scenario = _scenario(args)
+    if args.candidates:
+        opt = scenario.planning.optimise
+        opt.initial_samples = max(opt.initial_samples, opt.initial_samples * args.candidates // opt.candidates)
+        opt.candidates = args.candidates
+    seed = scenario.seed if args.seed is None else args.seed
+    if args.model:
+        learned = load(Path(args.model))
+    else:
+        from pipeline.demonstration import load_demonstration
+
+        learned = learn(load_demonstration(args.demo, args.hand), scenario)
+    obj = load_object(args.object, scale=args.scale)
+    hand = load_hand(learned.hand_id)
+    rng = np.random.default_rng(seed)
+    X_WO = object_pose(obj, scenario.planning)
+    p, n = object_cloud(obj, X_WO, rng, spacing=scenario.planning.cloud_spacing)
+    result = plan(learned, p, n, scenario, rng)
+    meta = {"object": args.object, "demo": learned.demo_name, "hand": hand.id, "seed": seed, "X_WO": X_WO.tolist()}
+    doc = to_json(result, hand, meta)
+    write_text_atomically(Path(args.out), json.dumps(doc, indent=1) + "\n")
+    if not args.quiet:
+        t = result.timings
+        print(
+            f"{learned.demo_name} on {args.object}: {len(result.scores)} candidates, {len(result.clusters)} clusters; "
+            f"features {t['features_s']:.2f} s, query {t['query_s']:.2f} s, optimise {t['optimise_s']:.2f} s, "
+            f"cluster {t['cluster_s']:.2f} s"
+        )
+        for c in doc["clusters"][:10]:
+            p_WH = np.asarray(c["X_WH"])[:3, 3]
+            where = np.round(p_WH, 3).tolist()
+            print(f"  #{c['rank']:<3} score {c['score']:8.2f}  members {c['members']:<4} wrist at {where}")
+        print(f"wrote {args.out}")
+    return 0
+
+
 def cmd_bench_fk(args) -> int:
     from pipeline.hand import load_hand
     from pipeline.kinematics import benchmark_fk
@@ -241,6 +286,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--interactive", action="store_true", help="set the wrist and pre-shape with Meshcat sliders")
     p.add_argument("--port", type=int, help="Meshcat port (localhost only)")
     p.set_defaults(func=cmd_record)
+
+    p = sub.add_parser("plan", help="plan grasps of a learned grasp on a novel object (ranked clusters)")
+    _add_scenario_args(p)
+    src = p.add_mutually_exclusive_group(required=True)
+    src.add_argument("--demo", help="learn from this demonstration first")
+    src.add_argument("--model", help="a learned model folder (grasp-transfer learn)")
+    p.add_argument("--hand", default="dlr_hit_2")
+    p.add_argument("--object", required=True, help="bundled id, package:// URL or mesh file")
+    p.add_argument("--scale", type=float, default=1.0, help="mesh units to metres")
+    p.add_argument("--seed", type=int, help="default: the scenario's seed")
+    p.add_argument("--candidates", type=int, help="annealed candidates (default: the scenario's)")
+    p.add_argument("--out", required=True, help="plan.json")
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(func=cmd_plan)
 
     p = sub.add_parser("object", help="prepare one object (bundled id, package:// URL or mesh file) and describe it")
     p.add_argument("object", help="bundled id, package:// URL, or mesh file (.obj .stl .ply .gltf .glb)")

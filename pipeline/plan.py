@@ -16,6 +16,11 @@ from pipeline.query_density import QueryConfig, build_query_densities
 
 @dataclasses.dataclass
 class PlanConfig:
+    # Where the object stands on the table: x, y (m), a turn about the vertical (deg), and which of
+    # its checked resting poses (0: the most probable).
+    object_xy: list[float] = dataclasses.field(default_factory=lambda: [0.1, 0.0])
+    object_yaw_deg: float = 0.0
+    object_rest_pose: int = 0
     # Spacing of the object's dense cloud (full models), metres.
     cloud_spacing: float = 0.0015
     # Query densities.
@@ -66,3 +71,42 @@ def plan(learned, points: np.ndarray, normals: np.ndarray, scenario, rng: np.ran
     clusters = cluster(X, q, s)
     t["cluster_s"] = time.perf_counter() - t0
     return PlanResult(X, q, s, per_link, problem.links, clusters, t)
+
+
+PLAN_SCHEMA = "grasp-transfer/plan/1"
+
+
+def object_pose(model, config: PlanConfig) -> np.ndarray:
+    """Returns X_WO (4, 4): the object in its chosen resting pose, centred at object_xy, turned by yaw."""
+    from pipeline.demonstration import Demonstration, DemoObject, place_frames
+
+    placement = Demonstration(
+        name="plan",
+        object=DemoObject(
+            id=model.id, rest_pose=config.object_rest_pose, xy=list(config.object_xy), yaw_deg=config.object_yaw_deg
+        ),
+    )
+    return place_frames(placement, model)[1]
+
+
+def to_json(result: PlanResult, hand, meta: dict, top: int | None = None) -> dict:
+    """Returns the plan.json document: the ranked clusters' representatives (schema PLAN_SCHEMA)."""
+    clusters = []
+    for rank, c in enumerate(result.clusters[:top] if top else result.clusters, start=1):
+        i = c["representative"]
+        clusters.append(
+            {
+                "rank": rank,
+                "score": float(result.scores[i]),
+                "members": len(c["members"]),
+                "X_WH": np.round(result.X_WH[i], 9).tolist(),
+                "joints": {n: float(v) for n, v in zip(hand.actuated_joints, result.q[i], strict=True)},
+                "link_log_density": {n: float(v) for n, v in zip(result.links, result.per_link[i], strict=True)},
+            }
+        )
+    return {
+        "schema": PLAN_SCHEMA,
+        **meta,
+        "timings_s": {k: round(v, 4) for k, v in result.timings.items()},
+        "clusters": clusters,
+    }

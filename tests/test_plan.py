@@ -81,3 +81,28 @@ def test_annealing_improves_and_clusters_rank_by_score(handle):
     kin = HandKinematics(plant, model, hand)
     assert np.all(result.q >= kin.lower - 1e-12) and np.all(result.q <= kin.upper + 1e-12)
     del initialise, score
+
+
+def test_plan_cli_writes_ranked_clusters(tmp_path):
+    import json
+    import subprocess
+    import sys
+
+    out = tmp_path / "plan.json"
+    r = subprocess.run(
+        [sys.executable, "-m", "pipeline.cli", "plan", "--demo", "pinch_support-tablet_tube", "--object", "coke_bottle",
+         "--scenario-text", SMALL, "--seed", "3", "--out", str(out)],
+        capture_output=True, text=True, timeout=600,
+    )  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    doc = json.loads(out.read_text())
+    assert doc["schema"] == "grasp-transfer/plan/1" and doc["seed"] == 3
+    scores = [c["score"] for c in doc["clusters"]]
+    assert scores == sorted(scores, reverse=True) and len(doc["clusters"][0]["joints"]) == 15
+    assert set(doc["timings_s"]) == {"features_s", "query_s", "optimise_s", "cluster_s"}
+    bad = subprocess.run(
+        [sys.executable, "-m", "pipeline.cli", "plan", "--model", str(tmp_path / "nope"), "--object", "mug_1",
+         "--out", str(tmp_path / "p2.json")],
+        capture_output=True, text=True,
+    )  # fmt: skip
+    assert bad.returncode == 2 and "not a learned model" in bad.stderr and not (tmp_path / "p2.json").exists()
