@@ -187,6 +187,26 @@ def cmd_plan(args) -> int:
     return 0
 
 
+def cmd_bench(args) -> int:
+    from pipeline.bench import run_benchmark
+    from pipeline.files import write_text_atomically
+
+    r = run_benchmark(_scenario(args), repeats=args.repeats)
+    s = r["settings"]
+    print(
+        f"{s['demo']} -> {s['object']}: {s['candidates']} candidates x {s['steps']} steps, "
+        f"{s['kernels_per_link']} kernels x {s['links']} links (median of {s['repeats']})"
+    )
+    print(f"  features          {r['features_s']:8.3f} s")
+    print(f"  query densities   {r['query_s']:8.3f} s")
+    print(f"  optimise (1000)   {r['optimise_1000_s']:8.3f} s   target 1.0 s")
+    print(f"  cluster           {r['cluster_s']:8.3f} s")
+    print(f"  per-candidate loop over Drake / batched: {r['naive_over_vectorised']:.1f} x")
+    if args.json:
+        write_text_atomically(Path(args.json), json.dumps(r, indent=2) + "\n")
+    return 0
+
+
 def cmd_bench_fk(args) -> int:
     from pipeline.hand import load_hand
     from pipeline.kinematics import benchmark_fk
@@ -306,6 +326,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--scale", type=float, default=1.0, help="factor from the file's units to metres (mm: 0.001)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_object)
+
+    p = sub.add_parser("bench", help="benchmark the transfer stages (features, query, optimise, cluster)")
+    _add_scenario_args(p)
+    p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--json", metavar="FILE", help="write the figures as JSON")
+    p.set_defaults(func=cmd_bench)
 
     p = sub.add_parser("bench-fk", help="benchmark batched hand FK against a loop over Drake")
     p.add_argument("--hand", default="dlr_hit_2")

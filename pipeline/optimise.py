@@ -189,7 +189,8 @@ def anneal(problem: Problem, X_WH, q, rng, steps=None):
         T = cfg.t_start + (cfg.t_end - cfg.t_start) * k / max(steps - 1, 1)
         new_X, new_q = _perturb(cur_X, cur_q, T, cfg, problem.kin, rng)
         new_s, new_l = score(problem, new_X, new_q)
-        accept = (new_s >= cur_s) | (rng.random(len(new_s)) < np.exp((new_s - cur_s) / (cfg.accept_scale * T)))
+        gain = np.minimum(new_s - cur_s, 0.0)  # better moves are always taken
+        accept = (new_s >= cur_s) | (rng.random(len(new_s)) < np.exp(gain / (cfg.accept_scale * T)))
         cur_X = np.where(accept[:, None, None], new_X, cur_X)
         cur_q = np.where(accept[:, None], new_q, cur_q)
         cur_s = np.where(accept, new_s, cur_s)

@@ -106,3 +106,14 @@ def test_plan_cli_writes_ranked_clusters(tmp_path):
         capture_output=True, text=True,
     )  # fmt: skip
     assert bad.returncode == 2 and "not a learned model" in bad.stderr and not (tmp_path / "p2.json").exists()
+
+
+def test_bench_reports_every_stage_and_the_ratio():
+    """The benchmark itself runs from the command line on the full settings; here, tiny settings."""
+    from pipeline.bench import run_benchmark
+
+    tiny = "{planning: {optimise: {candidates: 20, initial_samples: 100, steps: 5}, query: {n_kernels: 500}}}"
+    r = run_benchmark(load_scenario(text=tiny), repeats=1, naive_candidates=2, naive_steps=3)
+    assert set(r) == {"features_s", "query_s", "optimise_1000_s", "cluster_s", "naive_over_vectorised", "settings"}
+    assert r["settings"]["candidates"] == 20 and r["settings"]["kernels_per_link"] == 500
+    assert all(r[k] > 0 for k in ("features_s", "query_s", "optimise_1000_s", "naive_over_vectorised"))

@@ -1,0 +1,133 @@
+"""`grasp-transfer bench`: times the transfer stages on a reference demonstration and object.
+
+Stages: surface features, query densities, the optimisation that produces the scenario's candidates
+(every one annealed to the end of its schedule), clustering; and the same annealing with a
+straightforward per-candidate loop over Drake's own kinematics on a subset of candidates, scaled per
+candidate-step, as a ratio. Medians of a few repeats; the settings are the scenario's, as the
+evaluation uses them.
+"""
+
+import time
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+REFERENCE_DEMO = "rim-water_glass"
+REFERENCE_OBJECT = "tea_cup_1"
+
+
+def _naive_seconds_per_candidate_step(problem, learned, X_WH, q, steps: int) -> float:
+    """Seconds per candidate-step of annealing written as a plain loop: one candidate at a time,
+    link poses from Drake's CalcRelativeTransform, one density evaluation per link."""
+    from pydrake.math import RigidTransform
+
+    from pipeline.kinematics import make_hand_plant
+    from pipeline.optimise import _perturb
+
+    hand = problem.kin.hand
+    plant, model = make_hand_plant(hand)
+    context = plant.CreateDefaultContext()
+    base = plant.GetBodyByName(hand.base_link, model)
+    joints = {
+        n: plant.GetJointByName(n, model) for n in [*hand.actuated_joints, *(c.joint for c in hand.coupled_joints)]
+    }
+    frames = [plant.GetBodyByName(n, model).body_frame() for n in problem.links]
+    rng = np.random.default_rng(0)
+    cfg = problem.config
+
+    def one_score(X, qq):
+        plant.SetFreeBodyPose(context, base, RigidTransform(X))
+        for name, value in hand.joint_values(qq).items():
+            joints[name].set_angle(context, value)
+        total = float(problem.hand_model.score_samples(qq[None])[0])
+        for name, frame in zip(problem.links, frames, strict=True):
+            X_WL = plant.CalcRelativeTransform(context, plant.world_frame(), frame)
+            quat = Rotation.from_matrix(X_WL.rotation().matrix()).as_quat()
+            s = problem.query[name].score_samples(X_WL.translation()[None], quat[None])[0]
+            total += max(s, cfg.log_floor)
+        return total
+
+    t0 = time.perf_counter()
+    for i in range(len(q)):
+        cur_X, cur_q = X_WH[i : i + 1], q[i : i + 1]
+        cur = one_score(cur_X[0], cur_q[0])
+        for k in range(steps):
+            T = cfg.t_start + (cfg.t_end - cfg.t_start) * k / max(steps - 1, 1)
+            new_X, new_q = _perturb(cur_X, cur_q, T, cfg, problem.kin, rng)
+            new = one_score(new_X[0], new_q[0])
+            if new >= cur or rng.random() < np.exp((new - cur) / (cfg.accept_scale * T)):
+                cur_X, cur_q, cur = new_X, new_q, new
+    return (time.perf_counter() - t0) / (len(q) * steps)
+
+
+def run_benchmark(scenario, repeats: int = 3, naive_candidates: int = 10, naive_steps: int = 20) -> dict:
+    """Returns the benchmark's figures (see the module docstring) as a dict."""
+    from pipeline.demonstration import load_demonstration
+    from pipeline.features import compute_features
+    from pipeline.hand import load_hand
+    from pipeline.kinematics import HandKinematics
+    from pipeline.learn import _hand_geometry_plant, learn
+    from pipeline.link_surface import LinkSurfaces
+    from pipeline.objects import load_object, object_cloud
+    from pipeline.optimise import LinkProbes, Problem, anneal, cluster, initialise, optimise
+    from pipeline.plan import object_pose
+    from pipeline.query_density import build_query_densities
+
+    learned = learn(load_demonstration(REFERENCE_DEMO), scenario)
+    obj = load_object(REFERENCE_OBJECT)
+    cfg = scenario.planning
+    X_WO = object_pose(obj, cfg)
+    hand = load_hand(learned.hand_id)
+    plant, scene_graph, instance = _hand_geometry_plant(hand)
+    kin = HandKinematics(plant, instance, hand)
+    probes = LinkProbes(LinkSurfaces(plant, scene_graph, instance, hand.links))
+    times = {"features_s": [], "query_s": [], "optimise_s": [], "cluster_s": []}
+    for r in range(repeats):
+        rng = np.random.default_rng(r)
+        p, n = object_cloud(obj, X_WO, rng, spacing=cfg.cloud_spacing)
+        t0 = time.perf_counter()
+        features = compute_features(p, n, scenario.learning.features)
+        times["features_s"].append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        query = build_query_densities(learned, features, rng, cfg.query)
+        times["query_s"].append(time.perf_counter() - t0)
+        sub = rng.choice(len(features), min(cfg.optimise.collision_points, len(features)), replace=False)
+        problem = Problem(kin, learned.hand_model, query, probes, features.p[sub], features.n[sub], cfg.optimise)
+        t0 = time.perf_counter()
+        X, q, s, _ = optimise(problem, rng)
+        times["optimise_s"].append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        cluster(X, q, s)
+        times["cluster_s"].append(time.perf_counter() - t0)
+    # Side by side: the batched annealing and the per-candidate loop on the same start.
+    rng = np.random.default_rng(100)
+    X0, q0 = initialise(problem, naive_candidates, rng)
+    t0 = time.perf_counter()
+    anneal(problem, X0, q0, rng, steps=naive_steps)
+    batched_small = (time.perf_counter() - t0) / (naive_candidates * naive_steps)
+    naive = _naive_seconds_per_candidate_step(problem, learned, X0, q0, naive_steps)
+    opt = cfg.optimise
+    optimise_s = float(np.median(times["optimise_s"]))
+    batched_per_step = optimise_s / (opt.candidates * opt.steps)
+    return {
+        "features_s": float(np.median(times["features_s"])),
+        "query_s": float(np.median(times["query_s"])),
+        "optimise_1000_s": optimise_s * 1000 / opt.candidates,
+        "cluster_s": float(np.median(times["cluster_s"])),
+        "naive_over_vectorised": naive / batched_per_step,
+        "settings": {
+            "demo": REFERENCE_DEMO,
+            "object": REFERENCE_OBJECT,
+            "candidates": opt.candidates,
+            "initial_samples": opt.initial_samples,
+            "steps": opt.steps,
+            "kernels_per_link": cfg.query.n_kernels,
+            "links": len(problem.links),
+            "repeats": repeats,
+            "naive_candidates": naive_candidates,
+            "naive_steps": naive_steps,
+            "naive_s_per_candidate_step": naive,
+            "batched_s_per_candidate_step": batched_per_step,
+            "batched_small_batch_s_per_candidate_step": batched_small,
+        },
+    }
