@@ -65,8 +65,8 @@ def run_benchmark(scenario, repeats: int = 3, naive_candidates: int = 10, naive_
     from pipeline.demonstration import load_demonstration
     from pipeline.features import compute_features
     from pipeline.hand import load_hand
-    from pipeline.kinematics import HandKinematics
-    from pipeline.learn import _hand_geometry_plant, learn
+    from pipeline.kinematics import HandKinematics, make_hand_geometry_plant
+    from pipeline.learn import learn
     from pipeline.link_surface import LinkSurfaces
     from pipeline.objects import load_object, object_cloud
     from pipeline.optimise import LinkProbes, Problem, anneal, cluster, initialise, optimise
@@ -78,7 +78,7 @@ def run_benchmark(scenario, repeats: int = 3, naive_candidates: int = 10, naive_
     cfg = scenario.planning
     X_WO = object_pose(obj, cfg)
     hand = load_hand(learned.hand_id)
-    plant, scene_graph, instance = _hand_geometry_plant(hand)
+    plant, scene_graph, instance = make_hand_geometry_plant(hand)
     kin = HandKinematics(plant, instance, hand)
     probes = LinkProbes(LinkSurfaces(plant, scene_graph, instance, hand.links))
     times = {"features_s": [], "query_s": [], "optimise_s": [], "cluster_s": []}

@@ -170,6 +170,21 @@ def make_hand_plant(hand: HandDescription):
     return plant, model
 
 
+def make_hand_geometry_plant(hand: HandDescription):
+    """Returns (plant, scene_graph, model) of the hand alone with its collision geometry; finalised."""
+    from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+    from pydrake.systems.framework import DiagramBuilder
+
+    from pipeline.hand import check_against_plant
+    from pipeline.paths import make_parser
+
+    plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(time_step=0.0), DiagramBuilder())
+    (model,) = make_parser(plant).AddModels(url=hand.model_url)
+    check_against_plant(hand, plant, model)
+    plant.Finalize()
+    return plant, scene_graph, model
+
+
 def drake_link_poses(plant, model, hand: HandDescription, body_names, X_WH: np.ndarray, q: np.ndarray):
     """Returns X_WB (n, B, 4, 4) by Drake's own CalcRelativeTransform, one configuration at a time.
 

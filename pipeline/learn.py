@@ -51,7 +51,7 @@ def learn(demo, scenario) -> LearnedModel:
     from pipeline.demonstration import _pose_matrix, place_frames
     from pipeline.features import compute_features
     from pipeline.hand import load_hand
-    from pipeline.kinematics import HandKinematics
+    from pipeline.kinematics import HandKinematics, make_hand_geometry_plant
     from pipeline.link_surface import LinkSurfaces
     from pipeline.objects import load_object, object_cloud
 
@@ -70,7 +70,7 @@ def learn(demo, scenario) -> LearnedModel:
     features = compute_features(p, n, cfg.features)
     t_features = time.perf_counter() - t0
 
-    plant, scene_graph, instance = _hand_geometry_plant(hand)
+    plant, scene_graph, instance = make_hand_geometry_plant(hand)
     kin = HandKinematics(plant, instance, hand)
     surfaces = LinkSurfaces(plant, scene_graph, instance, hand.links)
     X_WH_t, X_WH_g = _pose_matrix(demo.point("h_t").X_WH), _pose_matrix(demo.point("h_g").X_WH)
@@ -99,21 +99,6 @@ def learn(demo, scenario) -> LearnedModel:
         "versions": _versions(),
     }
     return LearnedModel(demo.name, hand.id, demo.grasp_type, contact_models, hand_model, X_WH_t, X_WH_g, meta)
-
-
-def _hand_geometry_plant(hand):
-    """(plant, scene_graph, model) of the hand alone, with its collision geometry, finalised."""
-    from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
-    from pydrake.systems.framework import DiagramBuilder
-
-    from pipeline.hand import check_against_plant
-    from pipeline.paths import make_parser
-
-    plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(time_step=0.0), DiagramBuilder())
-    (instance,) = make_parser(plant).AddModels(url=hand.model_url)
-    check_against_plant(hand, plant, instance)
-    plant.Finalize()
-    return plant, scene_graph, instance
 
 
 def _as_plain(obj):

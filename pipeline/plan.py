@@ -45,8 +45,7 @@ class PlanResult:
 def plan(learned, points: np.ndarray, normals: np.ndarray, scenario, rng: np.random.Generator) -> PlanResult:
     """Plans grasps of a learned model on an object's cloud (points, normals in world, (m, 3))."""
     from pipeline.hand import load_hand
-    from pipeline.kinematics import HandKinematics
-    from pipeline.learn import _hand_geometry_plant
+    from pipeline.kinematics import HandKinematics, make_hand_geometry_plant
     from pipeline.link_surface import LinkSurfaces
 
     cfg = scenario.planning
@@ -58,7 +57,7 @@ def plan(learned, points: np.ndarray, normals: np.ndarray, scenario, rng: np.ran
     query = build_query_densities(learned, features, rng, cfg.query)
     t["query_s"] = time.perf_counter() - t0
     hand = load_hand(learned.hand_id)
-    plant, scene_graph, instance = _hand_geometry_plant(hand)
+    plant, scene_graph, instance = make_hand_geometry_plant(hand)
     kin = HandKinematics(plant, instance, hand)
     probes = LinkProbes(LinkSurfaces(plant, scene_graph, instance, hand.links))
     k = min(cfg.optimise.collision_points, len(features))
