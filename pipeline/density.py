@@ -85,14 +85,19 @@ class PoseDensity:
     sigma_p: position bandwidth (m); kappa: concentration of the quaternion kernel; sigma_r: (2,) or
     scalar bandwidth of the feature kernel (same units as the features), None for no feature part;
     cutoff: kernels farther than cutoff * sigma_p in position are not evaluated (a neighbour search
-    touches only those within it).
+    touches only those within it); max_neighbours: None sums every kernel within the cut-off, an
+    integer only the nearest that many in position (as the authors' framework does, at most 100: an
+    approximation where kernels crowd, much faster).
     """
 
-    def __init__(self, sigma_p: float = 0.005, kappa: float = 200.0, sigma_r=None, cutoff: float = 5.0):
+    def __init__(
+        self, sigma_p: float = 0.005, kappa: float = 200.0, sigma_r=None, cutoff: float = 5.0, max_neighbours=None
+    ):
         self.sigma_p = sigma_p
         self.kappa = kappa
         self.sigma_r = sigma_r
         self.cutoff = cutoff
+        self.max_neighbours = max_neighbours
 
     def fit(self, p: np.ndarray, q: np.ndarray, r: np.ndarray | None = None, weights=None) -> "PoseDensity":
         """Stores the kernels: centres p (L, 3), q (L, 4) (normalised here), features r (L, 2)."""
@@ -146,6 +151,8 @@ class PoseDensity:
             if r is None:
                 raise ValueError("this density has a feature part: score_samples needs r")
             r = np.asarray(r, float).reshape(len(p), -1)
+        if self.max_neighbours:
+            return self._score_nearest(p, q, r)
         out = np.full(len(p), -np.inf)
         i, _, logk = self.log_kernel_terms(p, q, r)
         if len(i):
@@ -156,6 +163,23 @@ class PoseDensity:
             sums = np.add.reduceat(np.exp(logk - np.repeat(peak, np.diff(np.r_[starts, len(i)]))), starts)
             out[i[starts]] = peak + np.log(sums)
         return out
+
+    def _score_nearest(self, p, q, r):
+        k = min(int(self.max_neighbours), self.n_kernels)
+        d, j = self.tree_.query(p, k=k, distance_upper_bound=self.cutoff * self.sigma_p)
+        d, j = d.reshape(len(p), k), j.reshape(len(p), k)
+        found = np.isfinite(d)
+        j = np.where(found, j, 0)
+        t = np.einsum("nkj,nj->nk", self.q_[j], q)
+        logk = self.log_w_[j] + self._log_position_norm() - 0.5 * (np.where(found, d, 0.0) / self.sigma_p) ** 2
+        logk += log_vmf_normaliser(self.kappa) + log_cosh(self.kappa * t)
+        if self.r_ is not None:
+            z = (r[:, None, :] - self.r_[j]) / self.sigma_r_
+            logk += -0.5 * np.sum(z * z, axis=2) - 0.5 * len(self.sigma_r_) * LOG_2PI - np.sum(np.log(self.sigma_r_))
+        logk = np.where(found, logk, -np.inf)
+        with np.errstate(invalid="ignore"):
+            out = logsumexp(logk, axis=1)
+        return np.where(found.any(axis=1), out, -np.inf)
 
     def sample(self, n: int, rng: np.random.Generator):
         """Returns (p (n, 3), q (n, 4), r (n, 2) or None) drawn from the density."""

@@ -28,6 +28,10 @@ class QueryConfig:
     sigma_p: float = 0.005
     # Concentration of their orientation kernels.
     kappa: float = 200.0
+    # Evaluate only the nearest this many kernels (in position) within the 5 sigma cut-off, as the
+    # authors' framework does (100); 0 sums every kernel within the cut-off. Measured here: 100
+    # nearest is no faster than the exact pair search in numpy (the pairs are usually fewer).
+    max_neighbours: int = 0
     # Draw u from the chosen model kernel (True) or take its centre (False).
     sample_within_kernel: bool = False
     # Model kernels farther than this many curvature bandwidths from the feature are not chosen.
@@ -91,7 +95,8 @@ def build_query_density(contact_model, features: SurfaceFeatures, rng: np.random
     R_W = R_F @ R_u
     q_W = Rotation.from_matrix(R_W).as_quat()
     weights = np.exp(log_weight - log_weight.max())
-    density = PoseDensity(sigma_p=cfg.sigma_p, kappa=cfg.kappa).fit(p_W, q_W, weights=weights)
+    density = PoseDensity(sigma_p=cfg.sigma_p, kappa=cfg.kappa, max_neighbours=cfg.max_neighbours or None)
+    density.fit(p_W, q_W, weights=weights)
     return density, {"kernels": n, "tries": tries}
 
 

@@ -85,3 +85,14 @@ def test_joint_density_normalises_and_samples(rng):
     assert 16 * np.exp(d.score_samples(h)).mean() == pytest.approx(1.0, rel=0.02)
     s = d.sample(5000, rng)
     assert d.score_samples(s).mean() > d.score_samples(rng.uniform(-2, 2, (5000, 2))).mean()
+
+
+def test_nearest_neighbour_evaluation_matches_the_full_sum_where_kernels_are_sparse(rng):
+    L = 300
+    args = (rng.uniform(-0.1, 0.1, (L, 3)), _random_quats(L, rng))
+    full = PoseDensity(sigma_p=0.005, kappa=200.0).fit(*args)
+    near = PoseDensity(sigma_p=0.005, kappa=200.0, max_neighbours=100).fit(*args)
+    p, q, _ = full.sample(500, rng)
+    assert np.allclose(full.score_samples(p, q), near.score_samples(p, q))
+    far = np.full((3, 3), 1.0)
+    assert np.all(near.score_samples(far, q[:3]) == -np.inf)
