@@ -116,6 +116,7 @@ class PoseDensity:
             self.r_ = None
         self.log_w_ = _normalised_log_weights(weights, len(p))
         self.tree_ = cKDTree(self.p_)
+        self.grid_ = None
         return self
 
     @property
@@ -153,6 +154,8 @@ class PoseDensity:
             r = np.asarray(r, float).reshape(len(p), -1)
         if self.max_neighbours:
             return self._score_nearest(p, q, r)
+        if self.r_ is None and len(p) >= 64:
+            return self._score_compiled(p, q)
         out = np.full(len(p), -np.inf)
         i, _, logk = self.log_kernel_terms(p, q, r)
         if len(i):
@@ -163,6 +166,20 @@ class PoseDensity:
             sums = np.add.reduceat(np.exp(logk - np.repeat(peak, np.diff(np.r_[starts, len(i)]))), starts)
             out[i[starts]] = peak + np.log(sums)
         return out
+
+    def _score_compiled(self, p, q):
+        """The same sum as the pair search, by the compiled grid loop (pipeline._compiled)."""
+        from pipeline import _compiled
+
+        cut = self.cutoff * self.sigma_p
+        if getattr(self, "grid_", None) is None:
+            self.grid_ = _compiled.build_grid(self.p_, cut)
+        origin, dims, start, order = self.grid_
+        log_const = self._log_position_norm() + log_vmf_normaliser(self.kappa) - np.log(2.0)
+        return _compiled.score_pose_grid(
+            np.ascontiguousarray(p), np.ascontiguousarray(q), origin, cut, dims, start, order,
+            self.p_, self.q_, self.log_w_, 0.5 / self.sigma_p**2, cut * cut, float(self.kappa), log_const,
+        )  # fmt: skip
 
     def _score_nearest(self, p, q, r):
         k = min(int(self.max_neighbours), self.n_kernels)

@@ -16,9 +16,9 @@ of minus infinity; object points inside a link, and links below the table top, a
 import dataclasses
 
 import numpy as np
-from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 
+from pipeline import _compiled
 from pipeline.density import sample_vmf
 
 
@@ -104,7 +104,13 @@ class Problem:
     def __post_init__(self):
         self.links = [name for name in self.kin.hand.links if name in self.query]
         self.link_index = [self.kin.hand.links.index(n) for n in self.links]
-        self.tree = cKDTree(self.p_WO)
+        self.p_WO = np.ascontiguousarray(self.p_WO, float)
+        self.n_WO = np.ascontiguousarray(self.n_WO, float)
+        # The nearest cloud point of a probe is looked for within its radius plus 1 cm, in a grid
+        # of 1 cm cells.
+        self.margin = 0.01
+        origin, dims, start, order = _compiled.build_grid(self.p_WO, 0.01)
+        self.cloud_grid = (origin, 0.01, dims, start, order)
 
 
 def score(problem: Problem, X_WH: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -134,14 +140,9 @@ def penetration(problem: Problem, X_WL: np.ndarray) -> np.ndarray:
             continue
         X = X_WL[:, i]
         p = np.einsum("nij,kj->nki", X[:, :3, :3], c) + X[:, None, :3, 3]  # (n, k, 3)
-        flat = p.reshape(-1, 3)
-        dist, idx = problem.tree.query(flat, distance_upper_bound=float(r.max()) + 0.01)
-        hit = np.isfinite(dist)
-        signed = np.full(len(flat), np.inf)
-        signed[hit] = np.einsum("ij,ij->i", flat[hit] - problem.p_WO[idx[hit]], problem.n_WO[idx[hit]])
+        flat = np.ascontiguousarray(p.reshape(-1, 3))
         rr = np.tile(r, n)
-        into_object = np.clip(rr - signed, 0.0, None)
-        into_object[~hit] = 0.0
+        into_object = _compiled.probe_depths(flat, rr, *problem.cloud_grid, problem.p_WO, problem.n_WO, problem.margin)
         below_table = np.clip(cfg.table_z - (flat[:, 2] - rr), 0.0, None)
         depth += (into_object + below_table).reshape(n, -1).sum(axis=1)
     return depth

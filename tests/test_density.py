@@ -96,3 +96,20 @@ def test_nearest_neighbour_evaluation_matches_the_full_sum_where_kernels_are_spa
     assert np.allclose(full.score_samples(p, q), near.score_samples(p, q))
     far = np.full((3, 3), 1.0)
     assert np.all(near.score_samples(far, q[:3]) == -np.inf)
+
+
+def test_compiled_evaluation_matches_the_pair_search(rng):
+    L = 3000
+    d = PoseDensity(sigma_p=0.005, kappa=200.0).fit(
+        rng.uniform(-0.05, 0.05, (L, 3)), _random_quats(L, rng), weights=rng.random(L)
+    )
+    p, q, _ = d.sample(2000, rng)
+    p = np.vstack([p, rng.uniform(-0.1, 0.1, (500, 3))])
+    q = np.vstack([q, _random_quats(500, rng)])
+    compiled = d.score_samples(p, q)
+    i, _, logk = d.log_kernel_terms(p, q / np.linalg.norm(q, axis=1, keepdims=True))
+    exact = np.full(len(p), -np.inf)
+    for k in np.unique(i):
+        exact[k] = np.logaddexp.reduce(logk[i == k])
+    assert np.array_equal(np.isfinite(compiled), np.isfinite(exact))
+    assert np.allclose(compiled[np.isfinite(exact)], exact[np.isfinite(exact)], atol=1e-8)
