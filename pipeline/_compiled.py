@@ -22,15 +22,23 @@ def build_grid(p: np.ndarray, cell: float):
     return origin, dims.astype(np.int64), start, order.astype(np.int64)
 
 
+@njit(inline="always", cache=True)
+def _cell(x, origin, cell):
+    """The grid cell (integer indices) of point x (3,)."""
+    return (
+        int(np.floor((x[0] - origin[0]) / cell)),
+        int(np.floor((x[1] - origin[1]) / cell)),
+        int(np.floor((x[2] - origin[2]) / cell)),
+    )
+
+
 @njit(parallel=True, fastmath=True, cache=True)
 def score_pose_grid(p, q, origin, cell, dims, start, order, kp, kq, log_w, inv_two_var, cut2, kappa, log_const):
     """log sum_j w_j N(p | p_j) Theta(q | q_j) for each query (p (n, 3), q (n, 4)); -inf if none in range."""
     n = p.shape[0]
     out = np.empty(n)
     for i in prange(n):
-        cx = int(np.floor((p[i, 0] - origin[0]) / cell))
-        cy = int(np.floor((p[i, 1] - origin[1]) / cell))
-        cz = int(np.floor((p[i, 2] - origin[2]) / cell))
+        cx, cy, cz = _cell(p[i], origin, cell)
         peak = -np.inf
         acc = 0.0
         for ax in range(cx - 1, cx + 2):
@@ -74,9 +82,7 @@ def probe_depths(c, r, origin, cell, dims, start, order, pts, nrm, margin):
     for i in prange(m):
         reach = r[i] + margin
         span = int(np.ceil(reach / cell))
-        cx = int(np.floor((c[i, 0] - origin[0]) / cell))
-        cy = int(np.floor((c[i, 1] - origin[1]) / cell))
-        cz = int(np.floor((c[i, 2] - origin[2]) / cell))
+        cx, cy, cz = _cell(c[i], origin, cell)
         best = reach * reach
         best_k = -1
         for ax in range(max(cx - span, 0), min(cx + span + 1, dims[0])):

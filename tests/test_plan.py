@@ -63,8 +63,6 @@ def test_same_seed_same_grasps(handle):
 
 
 def test_annealing_improves_and_clusters_rank_by_score(handle):
-    from pipeline.optimise import initialise, score
-
     scenario, _, learned, p, n = handle
     result = plan(learned, p, n, scenario, np.random.default_rng(2))
     assert np.all(np.diff(result.scores) <= 1e-12)  # best first
@@ -80,7 +78,6 @@ def test_annealing_improves_and_clusters_rank_by_score(handle):
     plant, model = make_hand_plant(hand)
     kin = HandKinematics(plant, model, hand)
     assert np.all(result.q >= kin.lower - 1e-12) and np.all(result.q <= kin.upper + 1e-12)
-    del initialise, score
 
 
 def test_plan_cli_writes_ranked_clusters(tmp_path):
