@@ -1,7 +1,9 @@
-"""Compiled inner loops (numba) for the transfer's hot path: a density evaluated at many poses.
+"""Compiled inner loops (numba) for the transfer's hot path: densities evaluated at many poses, and
+the fused score of Eq. 19.
 
-Kernels are bucketed in a uniform grid of cells as wide as the position cut-off, so a query visits
-the 27 cells around it and nothing else; the log-sum-exp is accumulated in one pass.
+Kernels are bucketed in a uniform grid of cells a fraction of the position cut-off wide, sorted by
+cell so that a column of cells is one contiguous run, and a query visits only the cells its cut-off
+reaches; the log-sum-exp is accumulated in one pass against a fixed reference.
 """
 
 import numpy as np
@@ -22,90 +24,341 @@ def build_grid(p: np.ndarray, cell: float):
     return origin, dims.astype(np.int64), start, order.astype(np.int64)
 
 
+class PackedDensities:
+    """Kernels of one or more PoseDensity objects sorted into per-density grids, as the compiled loops
+    read them. densities: a list of fitted PoseDensity; cell_fraction: the cell width over the cut-off."""
+
+    def __init__(self, densities, cell_fraction: float = 0.5):
+        from pipeline.density import log_vmf_normaliser
+
+        origins, dims, cells, spans, offsets, starts, kp, kq, klw, consts = [], [], [], [], [], [], [], [], [], []
+        n_kernels = n_starts = 0
+        for d in densities:
+            cut = d.cutoff * d.sigma_p
+            span = max(1, int(np.ceil(1.0 / cell_fraction)))
+            origin, dim, start, order = build_grid(d.p_, cut / span)
+            origins.append(origin)
+            dims.append(dim)
+            cells.append(cut / span)
+            spans.append(span)
+            offsets.append(n_starts)
+            starts.append(start + n_kernels)
+            kp.append(d.p_[order])
+            kq.append(d.q_[order])
+            klw.append(d.log_w_[order])
+            log_const = d._log_position_norm() + log_vmf_normaliser(d.kappa) - np.log(2.0)
+            t_min = 1.0 - d.orientation_cutoff if d.orientation_cutoff is not None else 0.0
+            consts.append([0.5 / d.sigma_p**2, cut * cut, float(d.kappa), log_const, t_min, d.log_w_.max() + d.kappa])
+            n_kernels += len(order)
+            n_starts += len(start)
+        self.tables = (
+            np.array(origins), np.array(dims, np.int64), np.array(cells), np.array(spans, np.int64),
+            np.array(offsets, np.int64), np.concatenate(starts).astype(np.int64),
+            np.ascontiguousarray(np.concatenate(kp).T), np.ascontiguousarray(np.concatenate(kq).T),
+            np.concatenate(klw), np.array(consts),
+        )  # fmt: skip
+
+
+# ---------------------------------------------------------------------------------------------
+# The fused score of Eq. 19 for a batch of candidates: forward kinematics, every link's query
+# density, the probes' penetration into the object (a voxelised signed distance) and the table,
+# in one pass per candidate. The tables are packed by pipeline.optimise.CompiledScorer.
+
+
 @njit(inline="always", cache=True)
-def _cell(x, origin, cell):
-    """The grid cell (integer indices) of point x (3,)."""
-    return (
-        int(np.floor((x[0] - origin[0]) / cell)),
-        int(np.floor((x[1] - origin[1]) / cell)),
-        int(np.floor((x[2] - origin[2]) / cell)),
+def _quat_of(R):
+    """Unit quaternion (x, y, z, w) of a rotation matrix (3x3 view), Shepperd's method."""
+    tr = R[0, 0] + R[1, 1] + R[2, 2]
+    if tr > 0.0:
+        s = 2.0 * np.sqrt(tr + 1.0)
+        return (R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s, 0.25 * s
+    if R[0, 0] > R[1, 1] and R[0, 0] > R[2, 2]:
+        s = 2.0 * np.sqrt(1.0 + R[0, 0] - R[1, 1] - R[2, 2])
+        return 0.25 * s, (R[0, 1] + R[1, 0]) / s, (R[0, 2] + R[2, 0]) / s, (R[2, 1] - R[1, 2]) / s
+    if R[1, 1] > R[2, 2]:
+        s = 2.0 * np.sqrt(1.0 + R[1, 1] - R[0, 0] - R[2, 2])
+        return (R[0, 1] + R[1, 0]) / s, 0.25 * s, (R[1, 2] + R[2, 1]) / s, (R[0, 2] - R[2, 0]) / s
+    s = 2.0 * np.sqrt(1.0 + R[2, 2] - R[0, 0] - R[1, 1])
+    return (R[0, 2] + R[2, 0]) / s, (R[1, 2] + R[2, 1]) / s, 0.25 * s, (R[1, 0] - R[0, 1]) / s
+
+
+@njit(cache=True)
+def _forward(X_WH, angles, parent, column, A, out):
+    """Poses (B, 3, 4) of every body into out: X_WB = X_WP (A0 + sin(q) A1 + (1 - cos(q)) A2)."""
+    for r in range(3):
+        for c in range(4):
+            out[0, r, c] = X_WH[r, c]
+    M = np.empty((3, 4))
+    for k in range(parent.shape[0]):
+        if column[k] < 0:
+            s, c1 = 0.0, 0.0
+        else:
+            s, c1 = np.sin(angles[column[k]]), 1.0 - np.cos(angles[column[k]])
+        for r in range(3):
+            for c in range(4):
+                M[r, c] = A[k, 0, r, c] + s * A[k, 1, r, c] + c1 * A[k, 2, r, c]
+        p = parent[k]
+        for r in range(3):
+            for c in range(4):
+                v = out[p, r, 0] * M[0, c] + out[p, r, 1] * M[1, c] + out[p, r, 2] * M[2, c]
+                if c == 3:
+                    v += out[p, r, 3]
+                out[k + 1, r, c] = v
+
+
+@njit(inline="always", fastmath=True, cache=True)
+def _exp_above_minus_64(x):
+    """exp(x) for x in [-64, 0], to 3e-12 relative: exp(x / 128)^128, the inner by its Taylor series
+    to degree 12. Arithmetic only, so that loops over it vectorise (numba's exp does not)."""
+    f = x * 0.0078125
+    p = 1.0 + f * (
+        1.0
+        + f
+        * (
+            0.5
+            + f
+            * (
+                1 / 6
+                + f
+                * (
+                    1 / 24
+                    + f
+                    * (
+                        1 / 120
+                        + f
+                        * (
+                            1 / 720
+                            + f
+                            * (
+                                1 / 5040
+                                + f
+                                * (
+                                    1 / 40320
+                                    + f * (1 / 362880 + f * (1 / 3628800 + f * (1 / 39916800 + f / 479001600)))
+                                )
+                            )
+                        )
+                    )
+                )
+            )
+        )
     )
+    p = p * p
+    p = p * p
+    p = p * p
+    p = p * p
+    p = p * p
+    p = p * p
+    return p * p
+
+
+@njit(inline="always", fastmath=True, cache=True)
+def _run_sum(x, y, z, qx, qy, qz, qw, lo, hi, kp, kq, klw, inv_two_var, cut2, kappa, t_min, ref):
+    """sum over kernels lo..hi of exp(log term - ref), for kappa > 84 (see _link_log_density). The loop
+    has no branch, so that it vectorises: a kernel beyond a cut-off, or more than e^64 below the
+    reference, adds zero. The index is unsigned, which spares numba's negative-index wraparound (that
+    alone keeps LLVM from vectorising)."""
+    acc = 0.0
+    for k in range(np.uint64(lo), np.uint64(hi)):
+        dx = x - kp[0, k]
+        dy = y - kp[1, k]
+        dz = z - kp[2, k]
+        d2 = dx * dx + dy * dy + dz * dz
+        t = abs(qx * kq[0, k] + qy * kq[1, k] + qz * kq[2, k] + qw * kq[3, k])
+        e = klw[k] - d2 * inv_two_var + kappa * t - ref
+        keep = (d2 <= cut2) & (t >= t_min) & (e >= -64.0)
+        acc += _exp_above_minus_64(max(e, -64.0)) if keep else 0.0
+    return acc
+
+
+@njit(inline="always", cache=True)
+def _run_sum_exact(x, y, z, qx, qy, qz, qw, lo, hi, kp, kq, klw, inv_two_var, cut2, kappa, t_min, ref):
+    """The same sum with the exact log cosh and exp, for any kappa."""
+    acc = 0.0
+    for k in range(lo, hi):
+        dx = x - kp[0, k]
+        dy = y - kp[1, k]
+        dz = z - kp[2, k]
+        d2 = dx * dx + dy * dy + dz * dz
+        t = abs(qx * kq[0, k] + qy * kq[1, k] + qz * kq[2, k] + qw * kq[3, k])
+        if d2 <= cut2 and t >= t_min:
+            acc += np.exp(klw[k] - d2 * inv_two_var + kappa * t - ref + np.log1p(np.exp(-2.0 * kappa * t)))
+    return acc
+
+
+@njit(inline="always", fastmath=True, cache=True)
+def _link_log_density(
+    x, y, z, qx, qy, qz, qw, link, g_origin, g_dims, g_cell, g_span, g_off, starts, kp, kq, klw, consts
+):
+    """log of a link's query density at one pose, by the cells around it; -inf when nothing is in range.
+
+    consts[link]: 1 / (2 sigma_p^2), position cut-off squared, kappa, the log normaliser, the smallest
+    |q . q_j| evaluated (the orientation cut-off) and the largest log term (log w_j + kappa, the
+    sum's fixed reference: every term lies within a few hundred of it, far from underflow)."""
+    inv_two_var, cut2, kappa, log_const, t_min, ref = (
+        consts[link, 0], consts[link, 1], consts[link, 2], consts[link, 3], consts[link, 4], consts[link, 5],
+    )  # fmt: skip
+    cell = g_cell[link]
+    span = g_span[link]
+    nx, ny, nz = g_dims[link, 0], g_dims[link, 1], g_dims[link, 2]
+    fx = (x - g_origin[link, 0]) / cell
+    fy = (y - g_origin[link, 1]) / cell
+    fz = (z - g_origin[link, 2]) / cell
+    cx, cy, cz = int(np.floor(fx)), int(np.floor(fy)), int(np.floor(fz))
+    # The cut-off in cell units, to skip columns (and cells along z) that lie wholly beyond it.
+    reach2 = cut2 / (cell * cell)
+    # log cosh(a) = a + log1p(exp(-2a)) - log 2: the middle term is below 1e-17 once a > 20, and
+    # terms with kappa t < 20 are below e^-64 of the reference once kappa > 84.
+    small_kappa = kappa < 84.0
+    acc = 0.0
+    for ax in range(max(cx - span, 0), min(cx + span + 1, nx)):
+        gx = max(ax - fx, 0.0, fx - ax - 1.0)
+        for ay in range(max(cy - span, 0), min(cy + span + 1, ny)):
+            gy = max(ay - fy, 0.0, fy - ay - 1.0)
+            rest = reach2 - gx * gx - gy * gy
+            if rest < 0.0:
+                continue
+            h = np.sqrt(rest)
+            base = g_off[link] + (ax * ny + ay) * nz
+            lo = base + max(cz - span, int(np.floor(fz - h)), 0)
+            hi = base + min(cz + span, int(np.floor(fz + h)), nz - 1) + 1
+            if hi <= lo:
+                continue
+            # Cells along z are contiguous, so one run of kernels per (x, y) column.
+            if small_kappa:
+                acc += _run_sum_exact(
+                    x, y, z, qx, qy, qz, qw, starts[lo], starts[hi], kp, kq, klw, inv_two_var, cut2, kappa, t_min, ref
+                )
+            else:
+                acc += _run_sum(
+                    x, y, z, qx, qy, qz, qw, starts[lo], starts[hi], kp, kq, klw, inv_two_var, cut2, kappa, t_min, ref
+                )
+    if acc > 0.0:
+        return ref + np.log(acc) + log_const
+    return -np.inf
+
+
+@njit(inline="always", cache=True)
+def _sdf_at(x, y, z, s_origin, s_h, s_dims, s_val):
+    """Trilinear signed distance (m, positive outside) of the voxel field at a point; +inf outside it."""
+    fx = (x - s_origin[0]) / s_h
+    fy = (y - s_origin[1]) / s_h
+    fz = (z - s_origin[2]) / s_h
+    ix, iy, iz = int(np.floor(fx)), int(np.floor(fy)), int(np.floor(fz))
+    if ix < 0 or iy < 0 or iz < 0 or ix >= s_dims[0] - 1 or iy >= s_dims[1] - 1 or iz >= s_dims[2] - 1:
+        return np.inf
+    tx, ty, tz = fx - ix, fy - iy, fz - iz
+    ny, nz = s_dims[1], s_dims[2]
+    i000 = (ix * ny + iy) * nz + iz
+    i100 = i000 + ny * nz
+    c00 = s_val[i000] * (1 - tx) + s_val[i100] * tx
+    c01 = s_val[i000 + 1] * (1 - tx) + s_val[i100 + 1] * tx
+    c10 = s_val[i000 + nz] * (1 - tx) + s_val[i100 + nz] * tx
+    c11 = s_val[i000 + nz + 1] * (1 - tx) + s_val[i100 + nz + 1] * tx
+    c0 = c00 * (1 - ty) + c10 * ty
+    c1 = c01 * (1 - ty) + c11 * ty
+    return c0 * (1 - tz) + c1 * tz
 
 
 @njit(parallel=True, fastmath=True, cache=True)
-def score_pose_grid(p, q, origin, cell, dims, start, order, kp, kq, log_w, inv_two_var, cut2, kappa, log_const):
-    """log sum_j w_j N(p | p_j) Theta(q | q_j) for each query (p (n, 3), q (n, 4)); -inf if none in range."""
+def score_poses(p, q, link, g_origin, g_dims, g_cell, g_span, g_off, starts, kp, kq, klw, consts):
+    """log density `link` of the packed tables at poses p (n, 3), q (n, 4) (unit quaternions)."""
     n = p.shape[0]
     out = np.empty(n)
     for i in prange(n):
-        cx, cy, cz = _cell(p[i], origin, cell)
-        peak = -np.inf
-        acc = 0.0
-        for ax in range(cx - 1, cx + 2):
-            if ax < 0 or ax >= dims[0]:
-                continue
-            for ay in range(cy - 1, cy + 2):
-                if ay < 0 or ay >= dims[1]:
-                    continue
-                for az in range(cz - 1, cz + 2):
-                    if az < 0 or az >= dims[2]:
-                        continue
-                    c = (ax * dims[1] + ay) * dims[2] + az
-                    for s in range(start[c], start[c + 1]):
-                        k = order[s]
-                        dx = p[i, 0] - kp[k, 0]
-                        dy = p[i, 1] - kp[k, 1]
-                        dz = p[i, 2] - kp[k, 2]
-                        d2 = dx * dx + dy * dy + dz * dz
-                        if d2 > cut2:
-                            continue
-                        t = q[i, 0] * kq[k, 0] + q[i, 1] * kq[k, 1] + q[i, 2] * kq[k, 2] + q[i, 3] * kq[k, 3]
-                        a = kappa * abs(t)
-                        lk = log_w[k] - d2 * inv_two_var + a + np.log1p(np.exp(-2.0 * a))
-                        if lk > peak:
-                            acc = acc * np.exp(peak - lk) + 1.0
-                            peak = lk
-                        else:
-                            acc += np.exp(lk - peak)
-        out[i] = peak + np.log(acc) + log_const if acc > 0.0 else -np.inf
+        out[i] = _link_log_density(
+            p[i, 0], p[i, 1], p[i, 2], q[i, 0], q[i, 1], q[i, 2], q[i, 3], link,
+            g_origin, g_dims, g_cell, g_span, g_off, starts, kp, kq, klw, consts,
+        )  # fmt: skip
     return out
 
 
 @njit(parallel=True, fastmath=True, cache=True)
-def probe_depths(c, r, origin, cell, dims, start, order, pts, nrm, margin):
-    """Penetration depth of spheres (centres c (m, 3), radii r (m,)) into a cloud with outward
-    normals: r minus the signed distance along the nearest point's normal, where that point is
-    within r + margin of the centre; 0 otherwise. The grid's cells may be smaller than that reach:
-    each sphere visits the cells its reach spans."""
-    m = c.shape[0]
-    out = np.zeros(m)
-    for i in prange(m):
-        reach = r[i] + margin
-        span = int(np.ceil(reach / cell))
-        cx, cy, cz = _cell(c[i], origin, cell)
-        best = reach * reach
-        best_k = -1
-        for ax in range(max(cx - span, 0), min(cx + span + 1, dims[0])):
-            for ay in range(max(cy - span, 0), min(cy + span + 1, dims[1])):
-                for az in range(max(cz - span, 0), min(cz + span + 1, dims[2])):
-                    cc = (ax * dims[1] + ay) * dims[2] + az
-                    for s in range(start[cc], start[cc + 1]):
-                        k = order[s]
-                        dx = c[i, 0] - pts[k, 0]
-                        dy = c[i, 1] - pts[k, 1]
-                        dz = c[i, 2] - pts[k, 2]
-                        d2 = dx * dx + dy * dy + dz * dz
-                        if d2 < best:
-                            best = d2
-                            best_k = k
-        if best_k >= 0:
-            k = best_k
-            signed = (
-                (c[i, 0] - pts[k, 0]) * nrm[k, 0]
-                + (c[i, 1] - pts[k, 1]) * nrm[k, 1]
-                + (c[i, 2] - pts[k, 2]) * nrm[k, 2]
-            )
-            d = r[i] - signed
-            if d > 0.0:
-                out[i] = d
+def score_batch(
+    X_WH, angles, parent, column, A,
+    link_body, g_origin, g_dims, g_cell, g_span, g_off, starts, kp, kq, klw, consts,
+    probe_c, probe_r, probe_body, s_origin, s_h, s_dims, s_val, table_z,
+):  # fmt: skip
+    """Per-link log query densities (n, L) and penetration depth (n,) summed over probes (m).
+
+    X_WH (n, 4, 4) wrist poses; angles (n, F) every driven joint, coupling applied.
+    """
+    n = X_WH.shape[0]
+    n_links = link_body.shape[0]
+    n_bodies = parent.shape[0] + 1
+    # Two passes, each parallel over candidates: the kinematics and probes, then the densities
+    # (one pose at a time, which LLVM vectorises better than the whole score in one loop body).
+    pose = np.empty((n, n_links, 7))
+    depth = np.zeros(n)
+    for i in prange(n):
+        X = np.empty((n_bodies, 3, 4))
+        _forward(X_WH[i], angles[i], parent, column, A, X)
+        for link in range(n_links):
+            R = X[link_body[link]]
+            pose[i, link, 0], pose[i, link, 1], pose[i, link, 2] = R[0, 3], R[1, 3], R[2, 3]
+            pose[i, link, 3], pose[i, link, 4], pose[i, link, 5], pose[i, link, 6] = _quat_of(R)
+        d = 0.0
+        for k in range(probe_c.shape[0]):
+            R = X[probe_body[k]]
+            c = probe_c[k]
+            x = R[0, 0] * c[0] + R[0, 1] * c[1] + R[0, 2] * c[2] + R[0, 3]
+            y = R[1, 0] * c[0] + R[1, 1] * c[1] + R[1, 2] * c[2] + R[1, 3]
+            z = R[2, 0] * c[0] + R[2, 1] * c[1] + R[2, 2] * c[2] + R[2, 3]
+            r = probe_r[k]
+            below = table_z - (z - r)
+            if below > 0.0:
+                d += below
+            into = r - _sdf_at(x, y, z, s_origin, s_h, s_dims, s_val)
+            if into > 0.0:
+                d += into
+        depth[i] = d
+    per_link = np.empty((n, n_links))
+    for j in prange(n * n_links):
+        # Link-major, so that a thread reads one link's kernels (hundreds of kB) for many candidates in a row.
+        link, i = j // n, j % n
+        per_link[i, link] = _link_log_density(
+            pose[i, link, 0], pose[i, link, 1], pose[i, link, 2],
+            pose[i, link, 3], pose[i, link, 4], pose[i, link, 5], pose[i, link, 6], link,
+            g_origin, g_dims, g_cell, g_span, g_off, starts, kp, kq, klw, consts,
+        )  # fmt: skip
+    return per_link, depth
+
+
+@njit(parallel=True, fastmath=True, cache=True)
+def line_density(h, h_g, delta, sigma, gamma, log_w, log_norm, window):
+    """log sum_k w_k N(h | h_g + gamma_k delta, sigma) for h (n, D), kernels on a line at sorted gamma (K,).
+
+    Only kernels within `window` bandwidths of the closest point on the line are summed (the rest
+    are below exp(-window^2 / 2) of it)."""
+    n, dim = h.shape
+    K = gamma.shape[0]
+    out = np.empty(n)
+    C = 0.0
+    for j in range(dim):
+        C += (delta[j] / sigma[j]) ** 2
+    half = window / np.sqrt(C) if C > 0 else 1e300
+    for i in prange(n):
+        A = 0.0
+        B = 0.0
+        for j in range(dim):
+            a = (h[i, j] - h_g[j]) / sigma[j]
+            A += a * a
+            B += a * delta[j] / sigma[j]
+        g0 = B / C if C > 0 else 0.0
+        g0 = min(max(g0, gamma[0]), gamma[K - 1])
+        lo = np.searchsorted(gamma, g0 - half)
+        hi = np.searchsorted(gamma, g0 + half, side="right")
+        lo = max(min(lo, K - 1), 0)
+        hi = max(hi, lo + 1)
+        peak = -np.inf
+        acc = 0.0
+        for k in range(lo, hi):
+            g = gamma[k]
+            lk = log_w[k] - 0.5 * max(A - 2.0 * g * B + g * g * C, 0.0)
+            if lk > peak:
+                acc = acc * np.exp(peak - lk) + 1.0
+                peak = lk
+            else:
+                acc += np.exp(lk - peak)
+        out[i] = peak + np.log(acc) + log_norm
     return out

@@ -64,23 +64,16 @@ def run_benchmark(scenario, repeats: int = 3, naive_candidates: int = 10, naive_
     """Returns the benchmark's figures (see the module docstring) as a dict."""
     from pipeline.demonstration import load_demonstration
     from pipeline.features import compute_features
-    from pipeline.hand import load_hand
-    from pipeline.kinematics import HandKinematics, make_hand_geometry_plant
     from pipeline.learn import learn
-    from pipeline.link_surface import LinkSurfaces
     from pipeline.objects import load_object, object_cloud
-    from pipeline.optimise import LinkProbes, Problem, anneal, cluster, initialise, optimise
-    from pipeline.plan import object_pose
+    from pipeline.optimise import anneal, cluster, initialise, optimise
+    from pipeline.plan import make_problem, object_pose
     from pipeline.query_density import build_query_densities
 
     learned = learn(load_demonstration(REFERENCE_DEMO), scenario)
     obj = load_object(REFERENCE_OBJECT)
     cfg = scenario.planning
     X_WO = object_pose(obj, cfg)
-    hand = load_hand(learned.hand_id)
-    plant, scene_graph, instance = make_hand_geometry_plant(hand)
-    kin = HandKinematics(plant, instance, hand)
-    probes = LinkProbes(LinkSurfaces(plant, scene_graph, instance, hand.links))
     times = {"features_s": [], "query_s": [], "optimise_s": [], "cluster_s": []}
     for r in range(repeats):
         rng = np.random.default_rng(r)
@@ -91,9 +84,8 @@ def run_benchmark(scenario, repeats: int = 3, naive_candidates: int = 10, naive_
         t0 = time.perf_counter()
         query = build_query_densities(learned, features, rng, cfg.query)
         times["query_s"].append(time.perf_counter() - t0)
-        sub = rng.choice(len(features), min(cfg.optimise.collision_points, len(features)), replace=False)
-        problem = Problem(kin, learned.hand_model, query, probes, features.p[sub], features.n[sub], cfg.optimise)
         t0 = time.perf_counter()
+        problem = make_problem(learned, features, query, cfg, rng)
         X, q, s, _ = optimise(problem, rng)
         times["optimise_s"].append(time.perf_counter() - t0)
         t0 = time.perf_counter()

@@ -87,17 +87,26 @@ class PoseDensity:
     cutoff: kernels farther than cutoff * sigma_p in position are not evaluated (a neighbour search
     touches only those within it); max_neighbours: None sums every kernel within the cut-off, an
     integer only the nearest that many in position (as the authors' framework does, at most 100: an
-    approximation where kernels crowd, much faster).
+    approximation where kernels crowd, much faster); orientation_cutoff: kernels with
+    1 - |q . q_j| above it are not evaluated (the authors' framework: 0.125, where a kernel is
+    below exp(-0.125 kappa) of its peak), None for none.
     """
 
     def __init__(
-        self, sigma_p: float = 0.005, kappa: float = 200.0, sigma_r=None, cutoff: float = 5.0, max_neighbours=None
+        self,
+        sigma_p: float = 0.005,
+        kappa: float = 200.0,
+        sigma_r=None,
+        cutoff: float = 5.0,
+        max_neighbours=None,
+        orientation_cutoff: float | None = None,
     ):
         self.sigma_p = sigma_p
         self.kappa = kappa
         self.sigma_r = sigma_r
         self.cutoff = cutoff
         self.max_neighbours = max_neighbours
+        self.orientation_cutoff = orientation_cutoff
 
     def fit(self, p: np.ndarray, q: np.ndarray, r: np.ndarray | None = None, weights=None) -> "PoseDensity":
         """Stores the kernels: centres p (L, 3), q (L, 4) (normalised here), features r (L, 2)."""
@@ -116,7 +125,7 @@ class PoseDensity:
             self.r_ = None
         self.log_w_ = _normalised_log_weights(weights, len(p))
         self.tree_ = cKDTree(self.p_)
-        self.grid_ = None
+        self.packed_ = None
         return self
 
     @property
@@ -136,6 +145,9 @@ class PoseDensity:
         tree = cKDTree(p)
         pairs = tree.sparse_distance_matrix(self.tree_, self.cutoff * self.sigma_p, output_type="ndarray")
         i, j, d = pairs["i"], pairs["j"], pairs["v"]
+        if self.orientation_cutoff is not None:
+            keep = 1.0 - np.abs(np.einsum("ij,ij->i", q[i], self.q_[j])) <= self.orientation_cutoff
+            i, j, d = i[keep], j[keep], d[keep]
         logk = self.log_w_[j] + self._log_position_norm() - 0.5 * (d / self.sigma_p) ** 2
         logk += log_antipodal_vmf(q[i], self.q_[j], self.kappa)
         if self.r_ is not None:
@@ -171,15 +183,9 @@ class PoseDensity:
         """The same sum as the pair search, by the compiled grid loop (pipeline._compiled)."""
         from pipeline import _compiled
 
-        cut = self.cutoff * self.sigma_p
-        if getattr(self, "grid_", None) is None:
-            self.grid_ = _compiled.build_grid(self.p_, cut)
-        origin, dims, start, order = self.grid_
-        log_const = self._log_position_norm() + log_vmf_normaliser(self.kappa) - np.log(2.0)
-        return _compiled.score_pose_grid(
-            np.ascontiguousarray(p), np.ascontiguousarray(q), origin, cut, dims, start, order,
-            self.p_, self.q_, self.log_w_, 0.5 / self.sigma_p**2, cut * cut, float(self.kappa), log_const,
-        )  # fmt: skip
+        if getattr(self, "packed_", None) is None:
+            self.packed_ = _compiled.PackedDensities([self])
+        return _compiled.score_poses(np.ascontiguousarray(p), np.ascontiguousarray(q), 0, *self.packed_.tables)
 
     def _score_nearest(self, p, q, r):
         k = min(int(self.max_neighbours), self.n_kernels)
@@ -193,6 +199,8 @@ class PoseDensity:
         if self.r_ is not None:
             z = (r[:, None, :] - self.r_[j]) / self.sigma_r_
             logk += -0.5 * np.sum(z * z, axis=2) - 0.5 * len(self.sigma_r_) * LOG_2PI - np.sum(np.log(self.sigma_r_))
+        if self.orientation_cutoff is not None:
+            found &= 1.0 - np.abs(t) <= self.orientation_cutoff
         logk = np.where(found, logk, -np.inf)
         with np.errstate(invalid="ignore"):
             out = logsumexp(logk, axis=1)

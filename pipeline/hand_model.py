@@ -61,21 +61,18 @@ class HandConfigurationModel:
         """Returns log C(h): (n,) for actuated joint values h (n, n_actuated).
 
         The kernels lie on the line h_g + gamma (h_t - h_g), so each squared (bandwidth-scaled)
-        distance is A - 2 gamma B + gamma^2 C with per-query A, B and one C: O(n K) work instead of
-        O(n K D), the same values as the generic JointDensity.
+        distance is A - 2 gamma B + gamma^2 C with per-query A, B and one C, and only the kernels
+        within 8 bandwidths of the closest point on the line count (the others add less than
+        exp(-32) of it): the same values as the generic JointDensity, in O(n) instead of O(n K D).
         """
-        from scipy.special import logsumexp
+        from pipeline import _compiled
 
         d = self.density_
-        a = (np.atleast_2d(h) - self.h_g_) / d.sigma_
-        delta = (self.h_t_ - self.h_g_) / d.sigma_
-        A = np.einsum("ij,ij->i", a, a)[:, None]
-        B = (a @ delta)[:, None]
-        C = float(delta @ delta)
-        g = self.gamma_[None, :]
-        d2 = np.maximum(A - 2 * g * B + g * g * C, 0.0)
         log_norm = -0.5 * len(d.sigma_) * np.log(2 * np.pi) - np.sum(np.log(d.sigma_))
-        return logsumexp(d.log_w_[None, :] - 0.5 * d2, axis=1) + log_norm
+        return _compiled.line_density(
+            np.ascontiguousarray(np.atleast_2d(h), dtype=float), self.h_g_, self.h_t_ - self.h_g_, d.sigma_,
+            self.gamma_, d.log_w_, float(log_norm), 8.0,
+        )  # fmt: skip
 
     def sample(self, n: int, rng: np.random.Generator) -> np.ndarray:
         """Returns (n, n_actuated) configurations drawn from C (not clamped to joint limits)."""

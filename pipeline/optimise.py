@@ -106,45 +106,91 @@ class Problem:
         self.link_index = [self.kin.hand.links.index(n) for n in self.links]
         self.p_WO = np.ascontiguousarray(self.p_WO, float)
         self.n_WO = np.ascontiguousarray(self.n_WO, float)
-        # The nearest cloud point of a probe is looked for within its radius plus 1 cm, in a grid
-        # of 1 cm cells.
-        self.margin = 0.01
-        origin, dims, start, order = _compiled.build_grid(self.p_WO, 0.01)
-        self.cloud_grid = (origin, 0.01, dims, start, order)
+        self.scorer = CompiledScorer(self)
+
+
+class CompiledScorer:
+    """The tables the fused compiled score (pipeline._compiled.score_batch) reads, packed once per problem.
+
+    Kinematics from HandKinematics' steps; every link's query-density kernels sorted into a grid of
+    cells (cell_fraction of the cut-off wide) so that a pose visits only the cells its cut-off
+    reaches; the object's signed distance (m, positive outside; from its cloud and outward normals:
+    the distance along the nearest point's normal) on a voxel grid of sdf_spacing, reaching a probe
+    radius and two voxels beyond the cloud.
+    """
+
+    def __init__(self, problem: "Problem", cell_fraction: float = 0.5, sdf_spacing: float = 0.0025):
+        from scipy.spatial import cKDTree
+
+        kin = problem.kin
+        steps = kin._steps
+        self.parent = np.array([s.parent for s in steps], np.int64)
+        self.column = np.array([s.column for s in steps], np.int64)
+        self.A = np.ascontiguousarray(np.stack([s.A[:, :3, :] for s in steps]))
+        self.link_body = np.asarray(kin.link_indices[problem.link_index], np.int64)
+        self.densities = _compiled.PackedDensities([problem.query[n] for n in problem.links], cell_fraction)
+        # Probes of every link, in body frames.
+        bodies = kin.link_indices
+        c, r, b = [], [], []
+        for i, (pc, pr) in enumerate(zip(problem.probes.centres, problem.probes.radii, strict=True)):
+            c.append(pc)
+            r.append(pr)
+            b.append(np.full(len(pc), bodies[i], np.int64))
+        self.probe_c, self.probe_r, self.probe_body = np.concatenate(c), np.concatenate(r), np.concatenate(b)
+        # The object's signed distance on a voxel grid.
+        h = sdf_spacing
+        reach = float(self.probe_r.max(initial=0.0)) + 2 * h
+        lo = problem.p_WO.min(axis=0) - reach
+        self.s_dims = np.ceil((problem.p_WO.max(axis=0) + reach - lo) / h).astype(np.int64) + 1
+        axes = [lo[k] + h * np.arange(self.s_dims[k]) for k in range(3)]
+        nodes = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
+        _, nearest = cKDTree(problem.p_WO).query(nodes, workers=-1)
+        self.s_val = np.einsum("ij,ij->i", nodes - problem.p_WO[nearest], problem.n_WO[nearest])
+        self.s_origin, self.s_h = lo, h
+
+    def signed_distance(self, p: np.ndarray) -> np.ndarray:
+        """Returns the interpolated signed distance (n,) at points p (n, 3); +inf outside the grid."""
+        return np.array([_compiled._sdf_at(x, y, z, self.s_origin, self.s_h, self.s_dims, self.s_val) for x, y, z in p])
+
+    def __call__(self, X_WH: np.ndarray, angles: np.ndarray, table_z: float):
+        """Returns (per-link log densities (n, L'), penetration depth (n,) m) at X_WH (n, 4, 4) with every
+        driven joint angles (n, F)."""
+        return _compiled.score_batch(
+            np.ascontiguousarray(X_WH), np.ascontiguousarray(angles), self.parent, self.column, self.A,
+            self.link_body, *self.densities.tables,
+            self.probe_c, self.probe_r, self.probe_body, self.s_origin, self.s_h, self.s_dims, self.s_val,
+            float(table_z),
+        )  # fmt: skip
 
 
 def score(problem: Problem, X_WH: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Returns (total (n,), per-link log densities (n, L')) of candidates X_WH (n, 4, 4), q (n, D).
 
-    total = log C(q) + sum of floored link log densities - penetration penalty.
+    total = log C(q) + sum of floored link log densities - penetration_weight * penetration depth,
+    one fused compiled pass over the candidates.
     """
     cfg = problem.config
-    X_WL = problem.kin.links(X_WH, q)  # (n, L, 4, 4)
-    per_link = np.empty((len(X_WH), len(problem.links)))
-    for k, (name, i) in enumerate(zip(problem.links, problem.link_index, strict=True)):
-        X = X_WL[:, i]
-        quat = Rotation.from_matrix(X[:, :3, :3]).as_quat()
-        per_link[:, k] = np.maximum(problem.query[name].score_samples(X[:, :3, 3], quat), cfg.log_floor)
+    per_link, depth = problem.scorer(X_WH, problem.kin.full_joints(q), cfg.table_z)
+    per_link = np.maximum(per_link, cfg.log_floor)
     total = problem.hand_model.score_samples(q) + per_link.sum(axis=1)
-    return total - cfg.penetration_weight * penetration(problem, X_WL), per_link
+    return total - cfg.penetration_weight * depth, per_link
 
 
 def penetration(problem: Problem, X_WL: np.ndarray) -> np.ndarray:
-    """Returns (n,) summed penetration depth (m) of the links' probe spheres into the object (by its
-    cloud and normals) and below the table top."""
+    """Returns (n,) summed penetration depth (m) of the links' probe spheres into the object and below
+    the table top, for link poses X_WL (n, L, 4, 4) in the order of the hand's links. The reference
+    (a loop over links, numpy) for the fused compiled score."""
     cfg = problem.config
-    n = len(X_WL)
-    depth = np.zeros(n)
+    depth = np.zeros(len(X_WL))
     for i, (c, r) in enumerate(zip(problem.probes.centres, problem.probes.radii, strict=True)):
         if len(c) == 0:
             continue
         X = X_WL[:, i]
         p = np.einsum("nij,kj->nki", X[:, :3, :3], c) + X[:, None, :3, 3]  # (n, k, 3)
-        flat = np.ascontiguousarray(p.reshape(-1, 3))
-        rr = np.tile(r, n)
-        into_object = _compiled.probe_depths(flat, rr, *problem.cloud_grid, problem.p_WO, problem.n_WO, problem.margin)
-        below_table = np.clip(cfg.table_z - (flat[:, 2] - rr), 0.0, None)
-        depth += (into_object + below_table).reshape(n, -1).sum(axis=1)
+        sd = problem.scorer.signed_distance(p.reshape(-1, 3)).reshape(p.shape[:2])
+        into_object = np.clip(r - sd, 0.0, None)
+        below_table = np.clip(cfg.table_z - (p[..., 2] - r), 0.0, None)
+        depth += (into_object + below_table).sum(axis=1)
     return depth
 
 

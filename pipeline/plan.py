@@ -5,6 +5,7 @@ each stage.
 """
 
 import dataclasses
+import functools
 import time
 
 import numpy as np
@@ -42,12 +43,29 @@ class PlanResult:
     timings: dict
 
 
-def plan(learned, points: np.ndarray, normals: np.ndarray, scenario, rng: np.random.Generator) -> PlanResult:
-    """Plans grasps of a learned model on an object's cloud (points, normals in world, (m, 3))."""
+@functools.lru_cache(maxsize=4)
+def hand_setup(hand_id: str) -> tuple:
+    """Returns (HandKinematics, LinkProbes) of a hand, read from its plant once per process."""
     from pipeline.hand import load_hand
     from pipeline.kinematics import HandKinematics, make_hand_geometry_plant
     from pipeline.link_surface import LinkSurfaces
 
+    hand = load_hand(hand_id)
+    plant, scene_graph, instance = make_hand_geometry_plant(hand)
+    return HandKinematics(plant, instance, hand), LinkProbes(LinkSurfaces(plant, scene_graph, instance, hand.links))
+
+
+def make_problem(learned, features, query: dict, config: PlanConfig, rng: np.random.Generator) -> Problem:
+    """Returns the optimisation problem of a learned model on an object's features (world), given its
+    query densities: the hand's kinematics and probes, and the object's points for collision."""
+    kin, probes = hand_setup(learned.hand_id)
+    k = min(config.optimise.collision_points, len(features))
+    sub = np.sort(rng.choice(len(features), k, replace=False))
+    return Problem(kin, learned.hand_model, query, probes, features.p[sub], features.n[sub], config.optimise)
+
+
+def plan(learned, points: np.ndarray, normals: np.ndarray, scenario, rng: np.random.Generator) -> PlanResult:
+    """Plans grasps of a learned model on an object's cloud (points, normals in world, (m, 3))."""
     cfg = scenario.planning
     t = {}
     t0 = time.perf_counter()
@@ -56,14 +74,8 @@ def plan(learned, points: np.ndarray, normals: np.ndarray, scenario, rng: np.ran
     t0 = time.perf_counter()
     query = build_query_densities(learned, features, rng, cfg.query)
     t["query_s"] = time.perf_counter() - t0
-    hand = load_hand(learned.hand_id)
-    plant, scene_graph, instance = make_hand_geometry_plant(hand)
-    kin = HandKinematics(plant, instance, hand)
-    probes = LinkProbes(LinkSurfaces(plant, scene_graph, instance, hand.links))
-    k = min(cfg.optimise.collision_points, len(features))
-    sub = rng.choice(len(features), k, replace=False)
-    problem = Problem(kin, learned.hand_model, query, probes, features.p[sub], features.n[sub], cfg.optimise)
     t0 = time.perf_counter()
+    problem = make_problem(learned, features, query, cfg, rng)
     X, q, s, per_link = optimise(problem, rng)
     t["optimise_s"] = time.perf_counter() - t0
     t0 = time.perf_counter()

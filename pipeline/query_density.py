@@ -32,6 +32,9 @@ class QueryConfig:
     # authors' framework does (100); 0 sums every kernel within the cut-off. Measured here: 100
     # nearest is no faster than the exact pair search in numpy (the pairs are usually fewer).
     max_neighbours: int = 0
+    # Kernels whose orientation differs by more than this in 1 - |q . q_j| are not evaluated (the
+    # authors' framework's cut-off; at kappa 200 such a kernel is below exp(-25) of its peak).
+    orientation_cutoff: float = 0.125
     # Draw u from the chosen model kernel (True) or take its centre (False).
     sample_within_kernel: bool = False
     # Model kernels farther than this many curvature bandwidths from the feature are not chosen.
@@ -95,7 +98,12 @@ def build_query_density(contact_model, features: SurfaceFeatures, rng: np.random
     R_W = R_F @ R_u
     q_W = Rotation.from_matrix(R_W).as_quat()
     weights = np.exp(log_weight - log_weight.max())
-    density = PoseDensity(sigma_p=cfg.sigma_p, kappa=cfg.kappa, max_neighbours=cfg.max_neighbours or None)
+    density = PoseDensity(
+        sigma_p=cfg.sigma_p,
+        kappa=cfg.kappa,
+        max_neighbours=cfg.max_neighbours or None,
+        orientation_cutoff=cfg.orientation_cutoff,
+    )
     density.fit(p_W, q_W, weights=weights)
     return density, {"kernels": n, "tries": tries}
 

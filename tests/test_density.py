@@ -111,5 +111,9 @@ def test_compiled_evaluation_matches_the_pair_search(rng):
     exact = np.full(len(p), -np.inf)
     for k in np.unique(i):
         exact[k] = np.logaddexp.reduce(logk[i == k])
-    assert np.array_equal(np.isfinite(compiled), np.isfinite(exact))
-    assert np.allclose(compiled[np.isfinite(exact)], exact[np.isfinite(exact)], atol=1e-8)
+    # Terms below e^-64 of the largest kernel's peak are dropped: exact above that, never above exact.
+    log_peak = d.log_w_.max() + d.kappa + d._log_position_norm() + log_vmf_normaliser(d.kappa) - np.log(2.0)
+    high = exact > log_peak - 40
+    assert high.sum() > 1000 and (~high & np.isfinite(exact)).any()
+    assert np.allclose(compiled[high], exact[high], rtol=0, atol=1e-6)
+    assert np.all((compiled[~high] <= exact[~high] + 1e-8) | (compiled[~high] == -np.inf))

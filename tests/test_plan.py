@@ -114,3 +114,59 @@ def test_bench_reports_every_stage_and_the_ratio():
     assert set(r) == {"features_s", "query_s", "optimise_1000_s", "cluster_s", "naive_over_vectorised", "settings"}
     assert r["settings"]["candidates"] == 20 and r["settings"]["kernels_per_link"] == 500
     assert all(r[k] > 0 for k in ("features_s", "query_s", "optimise_1000_s", "naive_over_vectorised"))
+
+
+@pytest.fixture(scope="module")
+def handle_problem(handle):
+    from pipeline.features import compute_features
+    from pipeline.plan import make_problem
+    from pipeline.query_density import build_query_densities
+
+    scenario, demo, learned, p, n = handle
+    rng = np.random.default_rng(3)
+    features = compute_features(p, n, scenario.learning.features)
+    query = build_query_densities(learned, features, rng, scenario.planning.query)
+    return make_problem(learned, features, query, scenario.planning, rng), demo
+
+
+def test_fused_score_matches_the_densities_and_the_probes(handle_problem):
+    """The compiled pass (kinematics, link densities, probe penetration) against the same terms
+    computed one at a time: HandKinematics, PoseDensity.score_samples, the probes moved in numpy."""
+    from pipeline.optimise import initialise, penetration
+
+    problem, _ = handle_problem
+    X_WH, q = initialise(problem, 400, np.random.default_rng(4))
+    per_link, depth = problem.scorer(X_WH, problem.kin.full_joints(q), problem.config.table_z)
+    X_WL = problem.kin.links(X_WH, q)
+    for k, (name, i) in enumerate(zip(problem.links, problem.link_index, strict=True)):
+        quat = Rotation.from_matrix(X_WL[:, i, :3, :3]).as_quat()
+        ref = problem.query[name].score_samples(X_WL[:, i, :3, 3], quat)
+        assert np.array_equal(np.isfinite(ref), np.isfinite(per_link[:, k])), name
+        ok = np.isfinite(ref)
+        assert np.allclose(per_link[ok, k], ref[ok], atol=1e-9), name
+    assert np.allclose(depth, penetration(problem, X_WL), atol=1e-12)
+    assert (depth > 0).mean() > 0.05  # initial samples often collide
+
+
+def test_object_signed_distance_is_outside_positive_inside_negative(handle_problem):
+    from scipy.spatial import cKDTree
+
+    problem, _ = handle_problem
+    rng = np.random.default_rng(6)
+    k = rng.choice(len(problem.p_WO), 300, replace=False)
+    p, n = problem.p_WO[k], problem.n_WO[k]
+    tree = cKDTree(problem.p_WO)
+    # Outside, within a voxel's interpolation error; inside (the mug's walls are a few millimetres
+    # thick, so only just inside), negative.
+    for offset, sign in ((0.004, 1), (0.008, 1), (0.0015, -1)):
+        pts = p + sign * offset * n
+        d, _ = tree.query(pts)
+        clear = d > 0.8 * offset  # still nearest to its own patch, not through a wall
+        assert clear.sum() > 20
+        sd = problem.scorer.signed_distance(pts[clear])
+        if sign > 0:
+            assert np.median(np.abs(sd - offset)) < 0.001, offset
+        else:
+            assert np.mean(sd < 0) > 0.9
+    far = problem.p_WO.max(axis=0) + 0.2
+    assert problem.scorer.signed_distance(far[None])[0] == np.inf
