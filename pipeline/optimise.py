@@ -26,12 +26,15 @@ from pipeline.density import sample_vmf
 class OptimiseConfig:
     # Candidates annealed to the end (the paper's 1000 restarts).
     candidates: int = 1000
-    # Initial samples drawn before the best `candidates` of them are annealed.
-    initial_samples: int = 5000
+    # Initial samples drawn before the best `candidates` of them are annealed (the framework draws
+    # 10,000 to 50,000; fewer leave the best basins unvisited).
+    initial_samples: int = 20000
     # Annealing steps.
     steps: int = 200
-    # Temperature schedule, linear from t_start to t_end.
-    t_start: float = 1.0
+    # Temperature schedule, linear from t_start to t_end. The candidates start at the best of many
+    # samples, so the schedule starts cool: from 1.0 they wander out of their basins (measured on
+    # self-transfer: 16-28 mm from the demonstration instead of 7-10 mm).
+    t_start: float = 0.3
     t_end: float = 0.1
     # Wrist step at temperature 1: position (m) and rotation concentration.
     step_p: float = 0.004
@@ -44,6 +47,10 @@ class OptimiseConfig:
     log_floor: float = -20.0
     # Penetration penalty per metre of depth, summed over probes (log-likelihood units).
     penetration_weight: float = 2000.0
+    # Depth (m) a probe may press into the object or the table for free: a demonstrated grip
+    # presses its fingers in by about this much (point contact), and the probes approximate the
+    # links' shapes to a millimetre or so.
+    penetration_tolerance: float = 0.001
     # Height of the table top in world, metres.
     table_z: float = 0.0
     # Object points kept for the penetration check.
@@ -115,8 +122,8 @@ class CompiledScorer:
     Kinematics from HandKinematics' steps; every link's query-density kernels sorted into a grid of
     cells (cell_fraction of the cut-off wide) so that a pose visits only the cells its cut-off
     reaches; the object's signed distance (m, positive outside; from its cloud and outward normals:
-    the distance along the nearest point's normal) on a voxel grid of sdf_spacing, reaching a probe
-    radius and two voxels beyond the cloud.
+    the distance to the nearest point, negative where it lies behind that point's tangent plane) on a
+    voxel grid of sdf_spacing, reaching a probe radius and two voxels beyond the cloud.
     """
 
     def __init__(self, problem: "Problem", cell_fraction: float = 0.5, sdf_spacing: float = 0.0025):
@@ -136,7 +143,8 @@ class CompiledScorer:
             c.append(pc)
             r.append(pr)
             b.append(np.full(len(pc), bodies[i], np.int64))
-        self.probe_c, self.probe_r, self.probe_body = np.concatenate(c), np.concatenate(r), np.concatenate(b)
+        self.probe_c, self.probe_body = np.concatenate(c), np.concatenate(b)
+        self.probe_r = np.maximum(np.concatenate(r) - problem.config.penetration_tolerance, 0.0)
         # The object's signed distance on a voxel grid.
         h = sdf_spacing
         reach = float(self.probe_r.max(initial=0.0)) + 2 * h
@@ -144,8 +152,12 @@ class CompiledScorer:
         self.s_dims = np.ceil((problem.p_WO.max(axis=0) + reach - lo) / h).astype(np.int64) + 1
         axes = [lo[k] + h * np.arange(self.s_dims[k]) for k in range(3)]
         nodes = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
-        _, nearest = cKDTree(problem.p_WO).query(nodes, workers=-1)
-        self.s_val = np.einsum("ij,ij->i", nodes - problem.p_WO[nearest], problem.n_WO[nearest])
+        dist, nearest = cKDTree(problem.p_WO).query(nodes, workers=-1)
+        along = np.einsum("ij,ij->i", nodes - problem.p_WO[nearest], problem.n_WO[nearest])
+        # The distance to the nearest point, inside where that point's normal faces away. A point off
+        # to the side of its nearest point's tangent plane (|along| well below the distance) lies
+        # beyond a convex edge, such as a glass's rim seen from above: outside, whatever the sign.
+        self.s_val = np.where(along < -0.5 * dist, -dist, dist)
         self.s_origin, self.s_h = lo, h
 
     def signed_distance(self, p: np.ndarray) -> np.ndarray:
@@ -177,14 +189,15 @@ def score(problem: Problem, X_WH: np.ndarray, q: np.ndarray) -> tuple[np.ndarray
 
 
 def penetration(problem: Problem, X_WL: np.ndarray) -> np.ndarray:
-    """Returns (n,) summed penetration depth (m) of the links' probe spheres into the object and below
-    the table top, for link poses X_WL (n, L, 4, 4) in the order of the hand's links. The reference
+    """Returns (n,) summed penetration depth (m), beyond the tolerance, of the links' probe spheres into
+    the object and below the table top, for link poses X_WL (n, L, 4, 4) in the order of the hand's links. The reference
     (a loop over links, numpy) for the fused compiled score."""
     cfg = problem.config
     depth = np.zeros(len(X_WL))
     for i, (c, r) in enumerate(zip(problem.probes.centres, problem.probes.radii, strict=True)):
         if len(c) == 0:
             continue
+        r = np.maximum(r - cfg.penetration_tolerance, 0.0)
         X = X_WL[:, i]
         p = np.einsum("nij,kj->nki", X[:, :3, :3], c) + X[:, None, :3, 3]  # (n, k, 3)
         sd = problem.scorer.signed_distance(p.reshape(-1, 3)).reshape(p.shape[:2])

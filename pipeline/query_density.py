@@ -9,11 +9,19 @@ Monte Carlo, as the paper lists it, for link i and each of K kernels:
      at random, plus a spread where the principal directions are undefined);
   4. the kernel weight M_i(r_l) = sum_j w_j N(r_l; r_j, sigma_r).
 The result is a PoseDensity on R^3 x S^3 in the object's (world) frame.
+
+Optionally (surface_agreement, on by default; the authors' framework does the same, beyond the
+paper) each kernel's weight is also multiplied by how well the link's demonstrated contact patch
+fits the new surface at that pose: the patch's points and normals (held in the link frame, read
+from the contact model's own kernels) are moved by the kernel's pose, and each one that finds no
+object point within match_radius facing the same way costs a factor exp(-agreement_scale / m) for
+m points. Without it, a link whose patch spans a rim and a wall slides down the wall.
 """
 
 import dataclasses
 
 import numpy as np
+from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 
 from pipeline.density import PoseDensity
@@ -41,6 +49,15 @@ class QueryConfig:
     curvature_cutoff: float = 5.0
     # Features whose curvature matches no model kernel are drawn again, at most this many times.
     max_tries: int = 100
+    # Weight each kernel by how well the link's demonstrated contact patch fits the object there.
+    surface_agreement: bool = True
+    # Patch points checked per kernel; an object point within this radius (m) whose normal is
+    # within the tolerance (1 - n . n') matches; log weight -agreement_scale * the unmatched share,
+    # softened by the normal mismatch of the matched ones.
+    agreement_points: int = 48
+    match_radius: float = 0.005
+    normal_tolerance: float = 0.25
+    agreement_scale: float = 20.0
 
 
 def _rot_z(theta: np.ndarray) -> np.ndarray:
@@ -50,10 +67,38 @@ def _rot_z(theta: np.ndarray) -> np.ndarray:
     return R
 
 
-def build_query_density(contact_model, features: SurfaceFeatures, rng: np.random.Generator, config=None):
+def _patch(d: PoseDensity, m: int, rng: np.random.Generator):
+    """Returns (p_LC (m', 3), n_L (m', 3)): points of the demonstrated contact patch and their outward
+    normals, in the link frame. Each model kernel is the link's pose in a feature frame F at a
+    contact point, so that point is X_FL^-1's origin and its normal X_FL^-1's z axis."""
+    k = rng.choice(d.n_kernels, size=min(m, d.n_kernels), replace=False)
+    R_FL = Rotation.from_quat(d.q_[k]).as_matrix()
+    p_LC = -np.einsum("nji,nj->ni", R_FL, d.p_[k])
+    return p_LC, R_FL[:, 2, :]
+
+
+def _log_agreement(d, p_WL, R_WL, features, tree, rng, cfg) -> np.ndarray:
+    """Returns (K,) log weights: -agreement_scale * the mean cost of the moved patch points, a cost of
+    1 for a point with no matching object point and (1 - n . n') / (2 normal_tolerance) for one with."""
+    p_LC, n_L = _patch(d, cfg.agreement_points, rng)
+    p = np.einsum("kij,mj->kmi", R_WL, p_LC) + p_WL[:, None, :]  # (K, m, 3)
+    n = np.einsum("kij,mj->kmi", R_WL, n_L)
+    dist, nearest = tree.query(p.reshape(-1, 3), distance_upper_bound=cfg.match_radius, workers=-1)
+    found = np.isfinite(dist)
+    mismatch = np.ones(len(dist))
+    f = nearest[found]
+    mismatch[found] = 1.0 - np.einsum("ij,ij->i", n.reshape(-1, 3)[found], features.n[f])
+    cost = np.where(found & (mismatch <= cfg.normal_tolerance), mismatch / (2 * cfg.normal_tolerance), 1.0)
+    return -cfg.agreement_scale * cost.reshape(len(p_WL), -1).mean(axis=1)
+
+
+def build_query_density(contact_model, features: SurfaceFeatures, rng: np.random.Generator, config=None, tree=None):
     """Returns (PoseDensity of link poses X_WL in world, diagnostics dict) for one link's contact model
-    on a novel object's features (in world). Vectorised over kernels."""
+    on a novel object's features (in world). Vectorised over kernels. tree: a cKDTree of
+    features.p, when the caller has one."""
     cfg = config or QueryConfig()
+    if cfg.surface_agreement and tree is None:
+        tree = cKDTree(features.p)
     d = contact_model.density_
     r_model, log_w_model, sigma_r = d.r_, d.log_w_, d.sigma_r_
     chosen_feature = np.empty(0, int)
@@ -97,6 +142,8 @@ def build_query_density(contact_model, features: SurfaceFeatures, rng: np.random
     p_W = features.p[chosen_feature] + np.einsum("nij,nj->ni", R_F, p_u)
     R_W = R_F @ R_u
     q_W = Rotation.from_matrix(R_W).as_quat()
+    if cfg.surface_agreement:
+        log_weight = log_weight + _log_agreement(d, p_W, R_W, features, tree, rng, cfg)
     weights = np.exp(log_weight - log_weight.max())
     density = PoseDensity(
         sigma_p=cfg.sigma_p,
@@ -118,4 +165,6 @@ def _draw(d: PoseDensity, k: np.ndarray, rng):
 
 def build_query_densities(model, features: SurfaceFeatures, rng: np.random.Generator, config=None) -> dict:
     """Returns {link name: PoseDensity} for every link with a contact model in a LearnedModel."""
-    return {name: build_query_density(m, features, rng, config)[0] for name, m in model.contact_models.items()}
+    cfg = config or QueryConfig()
+    tree = cKDTree(features.p) if cfg.surface_agreement else None
+    return {name: build_query_density(m, features, rng, cfg, tree)[0] for name, m in model.contact_models.items()}
