@@ -106,6 +106,23 @@ def _forward(X_WH, angles, parent, column, A, out):
                 out[k + 1, r, c] = v
 
 
+@njit(parallel=True, cache=True)
+def forward_batch(X_WH, angles, parent, column, A):
+    """Poses (n, B, 4, 4) of every body for wrist poses X_WH (n, 4, 4) and driven joints (n, F)."""
+    n = X_WH.shape[0]
+    n_bodies = parent.shape[0] + 1
+    out = np.zeros((n, n_bodies, 4, 4))
+    for i in prange(n):
+        X = np.empty((n_bodies, 3, 4))
+        _forward(X_WH[i], angles[i], parent, column, A, X)
+        for b in range(n_bodies):
+            for r in range(3):
+                for c in range(4):
+                    out[i, b, r, c] = X[b, r, c]
+            out[i, b, 3, 3] = 1.0
+    return out
+
+
 @njit(inline="always", fastmath=True, cache=True)
 def _exp_above_minus_64(x):
     """exp(x) for x in [-64, 0], to 3e-12 relative: exp(x / 128)^128, the inner by its Taylor series

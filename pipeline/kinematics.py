@@ -137,19 +137,24 @@ class HandKinematics:
         n = X_WH.shape[0]
         if q.shape != (n, self.n_actuated):
             raise ValueError(f"q has shape {q.shape}, expected ({n}, {self.n_actuated})")
-        full = self.full_joints(q)
-        out = np.empty((n, self.n_bodies, 4, 4))
-        out[:, 0] = X_WH
-        for k, step in enumerate(self._steps, start=1):
-            if step.axis is None:
-                out[:, k] = out[:, step.parent] @ step.A[0]
-                continue
-            # X_PC(q) = X_PF R(q) X_MC with R = I + sin(q) K + (1 - cos(q)) K^2 (Rodrigues), so the
-            # joint's transform is a fixed combination A0 + sin A1 + (1 - cos) A2: one matmul a step.
-            angle = full[:, step.column]
-            s, c1 = np.sin(angle)[:, None, None], (1.0 - np.cos(angle))[:, None, None]
-            out[:, k] = out[:, step.parent] @ (step.A[0] + s * step.A[1] + c1 * step.A[2])
-        return out
+        # X_PC(q) = X_PF R(q) X_MC with R = I + sin(q) K + (1 - cos(q)) K^2 (Rodrigues), so each
+        # joint's transform is a fixed combination A0 + sin A1 + (1 - cos) A2: one product a step,
+        # in a compiled loop over configurations (pipeline._compiled).
+        from pipeline import _compiled
+
+        full = np.ascontiguousarray(self.full_joints(q))
+        return _compiled.forward_batch(np.ascontiguousarray(X_WH), full, *self.tables)
+
+    @property
+    def tables(self) -> tuple:
+        """(parent (S,), column (S,), A (S, 3, 3, 4)): the kinematic steps as the compiled loops read them."""
+        if getattr(self, "_tables", None) is None:
+            self._tables = (
+                np.array([s.parent for s in self._steps], np.int64),
+                np.array([s.column for s in self._steps], np.int64),
+                np.ascontiguousarray(np.stack([s.A[:, :3, :] for s in self._steps])),
+            )
+        return self._tables
 
     def links(self, X_WH: np.ndarray, q: np.ndarray) -> np.ndarray:
         """Returns X_WL: (n, L, 4, 4) poses in world of the description's links H_i."""

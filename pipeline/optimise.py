@@ -127,13 +127,11 @@ class CompiledScorer:
     """
 
     def __init__(self, problem: "Problem", cell_fraction: float = 0.5, sdf_spacing: float = 0.0025):
+        from scipy import ndimage
         from scipy.spatial import cKDTree
 
         kin = problem.kin
-        steps = kin._steps
-        self.parent = np.array([s.parent for s in steps], np.int64)
-        self.column = np.array([s.column for s in steps], np.int64)
-        self.A = np.ascontiguousarray(np.stack([s.A[:, :3, :] for s in steps]))
+        self.parent, self.column, self.A = kin.tables
         self.link_body = np.asarray(kin.link_indices[problem.link_index], np.int64)
         self.densities = _compiled.PackedDensities([problem.query[n] for n in problem.links], cell_fraction)
         # Probes of every link, in body frames.
@@ -152,12 +150,25 @@ class CompiledScorer:
         self.s_dims = np.ceil((problem.p_WO.max(axis=0) + reach - lo) / h).astype(np.int64) + 1
         axes = [lo[k] + h * np.arange(self.s_dims[k]) for k in range(3)]
         nodes = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
-        dist, nearest = cKDTree(problem.p_WO).query(nodes, workers=-1)
-        along = np.einsum("ij,ij->i", nodes - problem.p_WO[nearest], problem.n_WO[nearest])
+        # Distances only within the reach (a bounded search is twice as fast); the nodes beyond it
+        # are outside if connected to the grid's border without crossing the band near the cloud,
+        # inside otherwise (the depths of a solid), and read +-reach, all a probe needs.
+        dist, nearest = cKDTree(problem.p_WO).query(nodes, workers=-1, distance_upper_bound=reach)
+        near = np.isfinite(dist)
+        k = np.where(near, nearest, 0)
+        along = np.einsum("ij,ij->i", nodes - problem.p_WO[k], problem.n_WO[k])
         # The distance to the nearest point, inside where that point's normal faces away. A point off
         # to the side of its nearest point's tangent plane (|along| well below the distance) lies
         # beyond a convex edge, such as a glass's rim seen from above: outside, whatever the sign.
-        self.s_val = np.where(along < -0.5 * dist, -dist, dist)
+        value = np.where(along < -0.5 * dist, -dist, dist)
+        far = ~near.reshape(self.s_dims)
+        labels, _ = ndimage.label(far)
+        border = np.unique(np.concatenate([
+            labels[[0, -1]].ravel(), labels[:, [0, -1]].ravel(), labels[:, :, [0, -1]].ravel()
+        ]))  # fmt: skip
+        outside = np.isin(labels, border[border > 0]).ravel()
+        value[~near] = np.where(outside[~near], reach, -reach)
+        self.s_val = value
         self.s_origin, self.s_h = lo, h
 
     def signed_distance(self, p: np.ndarray) -> np.ndarray:
