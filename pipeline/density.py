@@ -156,7 +156,11 @@ class PoseDensity:
 
     def score_samples(self, p: np.ndarray, q: np.ndarray, r: np.ndarray | None = None) -> np.ndarray:
         """Returns log densities (n,) at poses p (n, 3), q (n, 4) (and features r (n, 2)); -inf where
-        no kernel lies within the cut-off."""
+        no kernel lies within the cut-off.
+
+        Without a feature part and for 64 queries or more, the compiled grid loop evaluates it; it
+        drops kernel terms below e^-64 of the largest kernel's peak (so a pose whose density lies
+        that far down reads -inf) and is exact to about 1e-12 above that."""
         p = np.asarray(p, float).reshape(-1, 3)
         q = np.asarray(q, float).reshape(-1, 4)
         q = q / np.linalg.norm(q, axis=1, keepdims=True)
