@@ -81,8 +81,8 @@ def _log_agreement(d, p_WL, R_WL, features, tree, rng, cfg) -> np.ndarray:
     """Returns (K,) log weights: -agreement_scale * the mean cost of the moved patch points, a cost of
     1 for a point with no matching object point and (1 - n . n') / (2 normal_tolerance) for one with."""
     p_LC, n_L = _patch(d, cfg.agreement_points, rng)
-    p = np.einsum("kij,mj->kmi", R_WL, p_LC) + p_WL[:, None, :]  # (K, m, 3)
-    n = np.einsum("kij,mj->kmi", R_WL, n_L)
+    p = (R_WL @ p_LC.T).transpose(0, 2, 1) + p_WL[:, None, :]  # (K, m, 3)
+    n = (R_WL @ n_L.T).transpose(0, 2, 1)
     dist, nearest = tree.query(p.reshape(-1, 3), distance_upper_bound=cfg.match_radius, workers=-1)
     found = np.isfinite(dist)
     mismatch = np.ones(len(dist))
