@@ -70,7 +70,7 @@ def _turns(X_WO: np.ndarray, step_deg: float = 0.5) -> list:
         ("rim-water_glass", "turns", 0.01),
         ("pinch-coke_bottle", "turns", 0.01),
         # The round handle is nearly a circular arc, so a hooked grasp slides along it: measured
-        # 7-17 mm at the wrist over seeds, 4-7 degrees. The 1 cm is not met here.
+        # 10-17 mm at the wrist over seeds 1-3, 4-7 degrees. The 1 cm is not met here.
         ("handle-mug_1", "handle", 0.02),
     ],
 )
