@@ -16,6 +16,7 @@ from pipeline.features import FeatureConfig
 from pipeline.hand_model import HandModelConfig
 from pipeline.paths import models_dir
 from pipeline.plan import PlanConfig
+from pipeline.refine import RefineConfig
 
 
 def _plant_config() -> MultibodyPlantConfig:
@@ -103,6 +104,8 @@ class Scenario:
     learning: LearningConfig = dataclasses.field(default_factory=LearningConfig)
     # Planning on a novel object.
     planning: PlanConfig = dataclasses.field(default_factory=PlanConfig)
+    # Refinement of the ranked candidates (collision queries, IK) and the robot's motion.
+    refine: RefineConfig = dataclasses.field(default_factory=RefineConfig)
     # The scripted grasp that proves the models (make demo, tests).
     scripted_grasp: ScriptedGraspConfig = dataclasses.field(default_factory=ScriptedGraspConfig)
 

@@ -40,6 +40,8 @@ class LiftResult:
     height_trace: list[tuple[float, float]] = dataclasses.field(default_factory=list)
     # A standalone Meshcat HTML replay, when recorded.
     html: str | None = None
+    # None on success; "slipped in lift" or "dropped in hold" otherwise.
+    failure_mode: str | None = None
 
 
 def fingers_touching(plant, plant_context, hand, object_body) -> list[str]:
@@ -121,7 +123,6 @@ def execute_grasp(
     raised by lift_m), splined in joint space. Raises UnreachableError when a pose has no solution.
     """
     ik_station = build_station(scenario, plant_config=MultibodyPlantConfig(time_step=0.0))
-    hand = ik_station.hand
     ik = ArmIK(ik_station)
     home = np.asarray(ik_station.arm.home)
     X_pre, X_grasp = RigidTransform(motion.X_WH_pre), RigidTransform(motion.X_WH)
@@ -137,8 +138,6 @@ def execute_grasp(
     if q_lift is None:
         raise UnreachableError("lift")
 
-    station = build_station(scenario, objects={"object": (object_model, RigidTransform(X_WO))})
-    plant, builder = station.plant, station.builder
     t_app = motion.settle_s
     t_close = t_app + motion.approach_s
     t_closed = t_close + motion.close_s
@@ -153,9 +152,50 @@ def execute_grasp(
         (t_lifted, q_lift, q_c),
         (t_end, q_lift, q_c),
     ]
+    plan = JointPlan(knots=knots, t_close=t_close, t_closed=t_closed, t_lifted=t_lifted)
+    execution = execute_plan(scenario, object_model, X_WO, plan, meshcat, record, success_height_m, closing_dt)
+    execution.q_arm_pre, execution.q_arm_grasp = q_pre, q_grasp
+    return execution
+
+
+@dataclasses.dataclass
+class JointPlan:
+    """A robot motion in joint space: knots (t_s, arm joints (n_arm,), actuated hand joints
+    (n_actuated,)) splined by shape-preserving cubics, the robot starting at the first knot; the
+    times at which the hand starts and ends closing and the lift ends (for the trace and the
+    failure modes)."""
+
+    knots: list
+    t_close: float
+    t_closed: float
+    t_lifted: float
+
+    @property
+    def duration(self) -> float:
+        return float(self.knots[-1][0])
+
+
+def execute_plan(
+    scenario: Scenario,
+    object_model: str,
+    X_WO: np.ndarray,
+    plan: JointPlan,
+    meshcat=None,
+    record: bool = True,
+    success_height_m: float = 0.20,
+    closing_dt: float = 0.02,
+) -> Execution:
+    """Simulates a joint-space plan on a free object resting at X_WO (4, 4); physics decides.
+
+    object_model: SDF file, package:// URL or SDF text of the object.
+    """
+    station = build_station(scenario, objects={"object": (object_model, RigidTransform(X_WO))})
+    plant, builder = station.plant, station.builder
+    hand = station.hand
     # A phase of zero length (no approach, say) leaves no knot of its own.
-    knots = [k for i, k in enumerate(knots) if i == 0 or k[0] > knots[i - 1][0] + 1e-9]
+    knots = [k for i, k in enumerate(plan.knots) if i == 0 or k[0] > plan.knots[i - 1][0] + 1e-9]
     times = [k[0] for k in knots]
+    t_close, t_closed, t_end = plan.t_close, plan.t_closed, plan.duration
     _desired_state_source(builder, plant, station.arm_model, times, [k[1] for k in knots], station.arm.joints)
     _desired_state_source(builder, plant, station.hand_model, times, [k[2] for k in knots], hand.actuated_joints)
     visualizer = None
@@ -167,8 +207,8 @@ def execute_grasp(
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()
     plant_context = plant.GetMyMutableContextFromRoot(context)
-    plant.SetPositions(plant_context, station.arm_model, q_pre)
-    plant.SetPositions(plant_context, station.hand_model, _hand_positions(plant, station, q_o))
+    plant.SetPositions(plant_context, station.arm_model, knots[0][1])
+    plant.SetPositions(plant_context, station.hand_model, _hand_positions(plant, station, knots[0][2]))
     body = plant.get_body(plant.GetBodyIndices(station.objects["object"])[0])
     z0 = plant.EvalBodyPoseInWorld(plant_context, body).translation()[2]
     hand_joints = [plant.GetJointByName(n, station.hand_model) for n in hand.actuated_joints]
@@ -179,18 +219,24 @@ def execute_grasp(
     trace, closing = [], []
     t0 = time.perf_counter()
     sample_times = np.unique(
-        np.r_[np.arange(0.25, t_end + 1e-9, 0.25), np.arange(t_close, t_closed + 1e-9, closing_dt)].round(6)
+        np.r_[
+            np.arange(0.25, t_end + 1e-9, 0.25), np.arange(t_close, t_closed + 1e-9, closing_dt), plan.t_lifted, t_end
+        ].round(6)
     )
+    lifted_z = None
     for t in sample_times:
         simulator.AdvanceTo(float(t))
+        z = float(plant.EvalBodyPoseInWorld(plant_context, body).translation()[2] - z0)
         if t_close - 1e-9 <= t <= t_closed + 1e-9:
             q_now = np.array([j.get_angle(plant_context) for j in hand_joints])
             X_WO_now = plant.EvalBodyPoseInWorld(plant_context, body).GetAsMatrix4()
             X_WH_now = plant.EvalBodyPoseInWorld(plant_context, palm).GetAsMatrix4()
             touching = fingers_touching(plant, plant_context, hand, body)
             closing.append((float(t), q_now, touching, X_WO_now, X_WH_now))
-        if abs(t / 0.25 - round(t / 0.25)) < 1e-6:
-            trace.append((float(t), float(plant.EvalBodyPoseInWorld(plant_context, body).translation()[2] - z0)))
+        if abs(t - plan.t_lifted) < 1e-6:
+            lifted_z = z
+        if abs(t / 0.25 - round(t / 0.25)) < 1e-6 or abs(t - t_end) < 1e-6:
+            trace.append((float(t), z))
     wall = time.perf_counter() - t0
     lift = trace[-1][1]
     fingers = fingers_touching(plant, plant_context, hand, body)
@@ -202,16 +248,23 @@ def execute_grasp(
         else:
             diagram.ForcedPublish(context)
         html = meshcat.StaticHtml()
+    success = bool(lift >= success_height_m and len(fingers) >= 2)
+    failure = None
+    if not success:
+        # The lift ends with the object up (within 5 cm of the commanded lift) and the hold drops it,
+        # or it never came up with the hand.
+        failure = "dropped in hold" if lifted_z is not None and lifted_z >= success_height_m else "slipped in lift"
     result = LiftResult(
         lift_m=lift,
         fingers_in_contact=fingers,
-        success=bool(lift >= success_height_m and len(fingers) >= 2),
+        success=success,
         wall_s=wall,
         sim_s=t_end,
         height_trace=trace,
         html=html,
+        failure_mode=failure,
     )
-    return Execution(result=result, closing_trace=closing, q_arm_pre=q_pre, q_arm_grasp=q_grasp)
+    return Execution(result=result, closing_trace=closing)
 
 
 def run_scripted_grasp(

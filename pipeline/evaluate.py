@@ -1,0 +1,171 @@
+"""The paper's evaluation in simulation (shared reference: evaluation-protocol.md): trials of a learned
+grasp on objects, each planned, refined and executed by physics, and the summary tables.
+
+A trial: the object rests on the table in one of its checked resting poses, turned at random about
+the vertical (by the trial's seed); the planner sees a dense cloud of it, optionally offset by a
+random pose error (localisation); plan -> refine (collision queries, IK) -> joint-space plan ->
+simulation. Success: the object's centre at least 0.20 m above its start after the hold, touched
+by at least two fingers. The method's figure stands beside a baseline's: the demonstration's wrist
+pose copied relative to the new object's bounding box, fingers closed the same way, through the same
+refinement and physics.
+"""
+
+import dataclasses
+import time
+
+import numpy as np
+
+from pipeline.errors import UserError
+
+METHODS = ("transfer", "baseline")
+
+# Experiment 1 of the protocol for the DLR-HIT II: (demonstration, novel objects). The training trials
+# run each demonstration on its own object. YCB objects join for the grasp types they suit.
+EXPERIMENT1 = [
+    ("pinch_support-tablet_tube", ["coke_bottle", "drops_box", "herring_tin", "toothpaste_tube"]),
+    ("pinch_support-coke_bottle", ["tablet_tube"]),
+    ("pinch-coke_bottle", ["tablet_tube", "toothpaste_tube", "package://drake_models/ycb/005_tomato_soup_can.sdf"]),
+    ("power-dumpling_box", ["herring_tin", "chocsticks_box", "package://drake_models/ycb/004_sugar_box.sdf"]),
+    ("rim-water_glass", ["tea_cup_1", "tea_cup_2"]),
+    ("rim-mug_2", ["tea_cup_1", "tea_cup_2"]),
+]
+
+
+@dataclasses.dataclass
+class Trial:
+    object: str
+    demo: str
+    split: str  # "training" (the demonstration's own object) or "novel"
+    seed: int
+    method: str
+    success: bool
+    failure_mode: str | None
+    lift_m: float
+    plan_s: float
+    refine_s: float
+    sim_s: float
+    rest_pose: int
+    yaw_deg: float
+    candidates_rejected: int = 0
+    # Why each rejected candidate was: {reason: count}.
+    rejections: dict = dataclasses.field(default_factory=dict)
+    fingers: list = dataclasses.field(default_factory=list)
+    error: str | None = None
+    html: str | None = None
+
+    def as_dict(self) -> dict:
+        d = dataclasses.asdict(self)
+        d.pop("html")
+        return d
+
+
+def wilson95(successes: int, trials: int) -> tuple[float, float]:
+    """The 95% Wilson score interval of a success rate."""
+    if trials == 0:
+        return 0.0, 1.0
+    z = 1.959963984540054
+    p = successes / trials
+    centre = (p + z * z / (2 * trials)) / (1 + z * z / trials)
+    half = z * np.sqrt(p * (1 - p) / trials + z * z / (4 * trials * trials)) / (1 + z * z / trials)
+    return float(max(0.0, centre - half)), float(min(1.0, centre + half))
+
+
+def summary(trials: list[Trial]) -> dict:
+    n = len(trials)
+    k = sum(t.success for t in trials)
+    return {"trials": n, "successes": k, "success_rate": k / n if n else 0.0, "wilson95": list(wilson95(k, n))}
+
+
+def _placement(model, seed: int) -> tuple[int, float, np.random.Generator]:
+    """(resting pose index, yaw in degrees, the trial's generator) of a seed: its own resting pose and turn."""
+    rng = np.random.default_rng(seed)
+    return seed % len(model.rest_poses), float(rng.uniform(-180.0, 180.0)), rng
+
+
+def _pose_noise(rng: np.random.Generator, mm: float, deg: float, centre: np.ndarray) -> np.ndarray:
+    """A random rigid offset (4, 4) about `centre`: a translation of mm millimetres and a turn of deg
+    degrees, each in a random direction."""
+    from scipy.spatial.transform import Rotation
+
+    X = np.eye(4)
+    if deg > 0:
+        axis = rng.normal(size=3)
+        X[:3, :3] = Rotation.from_rotvec(np.radians(deg) * axis / np.linalg.norm(axis)).as_matrix()
+    X[:3, 3] = centre - X[:3, :3] @ centre
+    if mm > 0:
+        d = rng.normal(size=3)
+        X[:3, 3] += 1e-3 * mm * d / np.linalg.norm(d)
+    return X
+
+
+def _bbox_centre(model, X_WO: np.ndarray) -> np.ndarray:
+    v = np.asarray(model.mesh.vertices) @ X_WO[:3, :3].T + X_WO[:3, 3]
+    return 0.5 * (v.min(axis=0) + v.max(axis=0))
+
+
+def run_trial(
+    scenario,
+    learned,
+    demo,
+    object_id: str,
+    seed: int,
+    method: str = "transfer",
+    pose_noise: tuple[float, float] = (0.0, 0.0),
+    meshcat=None,
+) -> Trial:
+    """One trial of a learned grasp on an object (bundled id, package:// URL or mesh file)."""
+    from pipeline.demonstration import _pose_matrix, place_frames
+    from pipeline.objects import load_object, object_cloud
+    from pipeline.plan import hand_setup, object_pose, plan
+    from pipeline.refine import Workcell, refine
+    from pipeline.simulate import execute_plan
+
+    model = load_object(object_id)
+    rest, yaw, rng = _placement(model, seed)
+    cfg = scenario.planning
+    X_WO = object_pose(model, dataclasses.replace(cfg, object_rest_pose=rest, object_yaw_deg=yaw))
+    split = "training" if model.id == demo.object.id else "novel"
+    kin, _ = hand_setup(learned.hand_id)
+    t0 = time.perf_counter()
+    if method == "transfer":
+        X_seen = _pose_noise(rng, *pose_noise, _bbox_centre(model, X_WO)) @ X_WO
+        p, n = object_cloud(model, X_seen, rng, spacing=cfg.cloud_spacing)
+        result = plan(learned, p, n, scenario, rng)
+        candidates = [(result.X_WH[c["representative"]], result.q[c["representative"]]) for c in result.clusters]
+    elif method == "baseline":
+        demo_model = load_object(demo.object.id)
+        _, X_WO_demo = place_frames(demo, demo_model)
+        X_WH = _pose_matrix(demo.point("h_g").X_WH).copy()
+        X_WH[:3, 3] += _bbox_centre(model, X_WO) - _bbox_centre(demo_model, X_WO_demo)
+        candidates = [(X_WH, demo.joints("h_g", kin.hand))]
+    else:
+        raise UserError(f"method must be one of {', '.join(METHODS)}, not {method!r}")
+    plan_s = time.perf_counter() - t0
+    workcell = Workcell(scenario, str(model.sdf_path), X_WO)
+    refined = refine(workcell, candidates, demo, kin, scenario.refine, rng)
+    base = dict(
+        object=object_id,
+        demo=demo.name,
+        split=split,
+        seed=seed,
+        method=method,
+        plan_s=plan_s,
+        refine_s=refined.refine_s,
+        rest_pose=rest,
+        yaw_deg=yaw,
+        candidates_rejected=len(refined.rejected),
+        rejections={r: sum(1 for _, x in refined.rejected if x == r) for r in sorted({x for _, x in refined.rejected})},
+    )
+    if refined.plan is None:
+        return Trial(success=False, failure_mode=refined.failure_mode, lift_m=0.0, sim_s=0.0, **base)
+    execution = execute_plan(scenario, str(model.sdf_path), X_WO, refined.plan, meshcat=meshcat)
+    r = execution.result
+    return Trial(
+        success=r.success,
+        failure_mode=r.failure_mode,
+        lift_m=r.lift_m,
+        sim_s=r.wall_s,
+        fingers=r.fingers_in_contact,
+        html=r.html,
+        **base,
+    )
