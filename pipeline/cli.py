@@ -223,7 +223,7 @@ def cmd_bench_fk(args) -> int:
     return 0
 
 
-def cmd_demo(args) -> int:
+def cmd_scripted(args) -> int:
     import numpy as np
 
     from pipeline.files import write_text_atomically
@@ -267,6 +267,107 @@ def cmd_demo(args) -> int:
     return 0 if r.success else 1
 
 
+# The main job's pairs: each demonstration transferred to novel bundled objects.
+DEMO_PAIRS = [
+    ("rim-water_glass", ["tea_cup_1"]),
+    ("pinch-coke_bottle", ["tablet_tube"]),
+    ("power-dumpling_box", ["herring_tin"]),
+]
+
+
+def _print_progress(quiet: bool):
+    def report(done, total, t):
+        if quiet:
+            return
+        verdict = "LIFTED" if t.success else f"FAILED ({t.failure_mode})"
+        print(
+            f"[{done:>3}/{total}] {t.demo} -> {t.object} ({t.split}, {t.method}, seed {t.seed}): {verdict}, "
+            f"lift {t.lift_m:.3f} m; plan {t.plan_s:.1f} s, refine {t.refine_s:.1f} s, simulate {t.sim_s:.1f} s",
+            flush=True,
+        )
+
+    return report
+
+
+def _write_trials(path: Path, trials) -> None:
+    from pipeline.evaluate import summary
+    from pipeline.files import write_text_atomically
+
+    doc = {"trials": [t.as_dict() for t in trials], "summary": summary(trials)}
+    for m in {t.method for t in trials}:
+        doc[f"summary_{m}"] = summary([t for t in trials if t.method == m])
+    write_text_atomically(path, json.dumps(doc, indent=1) + "\n")
+
+
+def cmd_demo(args) -> int:
+    from pipeline.evaluate import run_trials, tables
+    from pipeline.hand import load_hand
+
+    scenario = _scenario(args)
+    load_hand(scenario.hand)  # a bad hand fails here, before any work
+    out = Path(args.out)
+    logging.getLogger("drake").setLevel(logging.WARNING)
+    if not args.quiet:
+        print(
+            "learn, transfer to a novel object, refine, simulate: "
+            + "; ".join(f"{d} -> {', '.join(o)}" for d, o in DEMO_PAIRS)
+        )
+    t0 = time.perf_counter()
+    trials = run_trials(
+        scenario, DEMO_PAIRS, seeds=1, methods=("transfer", "baseline"), out=None if args.no_html else out,
+        progress=_print_progress(args.quiet),
+    )  # fmt: skip
+    _write_trials(out / "demo.json", trials)
+    if not args.quiet:
+        print(tables(trials))
+        print(f"wrote {out / 'demo.json'}" + ("" if args.no_html else " and a Meshcat replay per transfer trial"))
+        print(f"{time.perf_counter() - t0:.0f} s in all")
+    return 0 if all(t.success for t in trials if t.method == "transfer") else 1
+
+
+def cmd_evaluate(args) -> int:
+    from pipeline.evaluate import EXPERIMENT1, METHODS, run_trials, tables
+    from pipeline.hand import load_hand
+
+    scenario = _scenario(args)
+    load_hand(scenario.hand)
+    if args.protocol:
+        if args.protocol != "experiment1":
+            raise UserError(f"unknown protocol {args.protocol!r} (known: experiment1)")
+        pairs = [(d, [load_demo_object(d), *objects]) for d, objects in EXPERIMENT1]
+        methods = ("transfer", "baseline") if args.method == "both" else (args.method,)
+    else:
+        if not args.demo or not args.object:
+            raise UserError("evaluate needs --demo and --object, or --protocol experiment1")
+        pairs = [(args.demo, args.object)]
+        methods = ("transfer", "baseline") if args.method == "both" else (args.method,)
+    for m in methods:
+        if m not in METHODS:
+            raise UserError(f"--method must be one of {', '.join(METHODS)} or both")
+    noise = (0.0, 0.0)
+    if args.pose_noise:
+        try:
+            mm, deg = (float(v) for v in args.pose_noise.split(","))
+        except ValueError:
+            raise UserError(f"--pose-noise takes MM,DEG, not {args.pose_noise!r}") from None
+        noise = (mm, deg)
+    logging.getLogger("drake").setLevel(logging.WARNING)
+    t0 = time.perf_counter()
+    trials = run_trials(scenario, pairs, args.seeds, methods, noise, progress=_print_progress(args.quiet))
+    if args.json:
+        _write_trials(Path(args.json), trials)
+    print(tables(trials))
+    print(f"{len(trials)} trials in {time.perf_counter() - t0:.0f} s")
+    return 0
+
+
+def load_demo_object(demo_name: str) -> str:
+    """The demonstration's own object (the training split)."""
+    from pipeline.demonstration import load_demonstration
+
+    return load_demonstration(demo_name).object.id
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="grasp-transfer",
@@ -274,12 +375,31 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    p = sub.add_parser("demo", help="the main job: for now the scripted grasp that proves the models")
+    p = sub.add_parser("demo", help="the main job: learn, transfer to novel objects, refine, simulate, summarise")
+    _add_scenario_args(p)
+    p.add_argument("--out", default="results", help="folder for demo.json and the Meshcat replays")
+    p.add_argument("--no-html", action="store_true", help="do not record Meshcat replays")
+    p.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    p.set_defaults(func=cmd_demo)
+
+    p = sub.add_parser("scripted", help="the scripted grasp that proves the models: close on a cylinder, lift")
     _add_scenario_args(p)
     p.add_argument("--out", default="results", help="folder for the JSON summary and the Meshcat replay")
     p.add_argument("--no-html", action="store_true", help="do not record a Meshcat replay")
     p.add_argument("--quiet", action="store_true", help="print nothing but errors")
-    p.set_defaults(func=cmd_demo)
+    p.set_defaults(func=cmd_scripted)
+
+    p = sub.add_parser("evaluate", help="trials of a learned grasp on objects, planned, refined and simulated")
+    _add_scenario_args(p)
+    p.add_argument("--demo", help="demonstration name (or grasp type, or file)")
+    p.add_argument("--object", nargs="+", help="objects: bundled ids, package:// URLs or mesh files")
+    p.add_argument("--protocol", help="experiment1: the protocol's experiment 1 pairs (Tables I and II)")
+    p.add_argument("--seeds", type=int, default=3, help="trials per pair and method (resting pose, turn, planner)")
+    p.add_argument("--method", default="both", help="transfer, baseline or both (default)")
+    p.add_argument("--pose-noise", metavar="MM,DEG", help="offset the planner's cloud by a random pose error")
+    p.add_argument("--json", metavar="FILE", help="write every trial and the summary")
+    p.add_argument("--quiet", action="store_true", help="no line per trial")
+    p.set_defaults(func=cmd_evaluate)
 
     p = sub.add_parser("hands", help="list the hand descriptions")
     p.add_argument("--json", action="store_true")

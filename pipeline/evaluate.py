@@ -12,6 +12,7 @@ refinement and physics.
 
 import dataclasses
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -169,3 +170,96 @@ def run_trial(
         html=r.html,
         **base,
     )
+
+
+def check_objects(object_ids) -> dict:
+    """Loads (and so checks) every object before the first trial; returns {id: ObjectModel}.
+    A bad one raises UserError at once, not an hour in."""
+    from pipeline.objects import load_object
+
+    return {o: load_object(o) for o in object_ids}
+
+
+def run_trials(scenario, pairs, seeds: int, methods=("transfer",), pose_noise=(0.0, 0.0), out=None, progress=None):
+    """Runs every (demonstration, object) pair over `seeds` seeds and `methods`; returns the Trials.
+
+    pairs: [(demonstration name, [object, ...]), ...]. out: a folder for each transfer trial's
+    Meshcat replay (None: none). progress: called with (done, total, trial) after each trial.
+    """
+    from pipeline.demonstration import load_demonstration
+    from pipeline.files import write_text_atomically
+    from pipeline.learn import learn
+
+    demos = {name: load_demonstration(name, "dlr_hit_2") for name, _ in pairs}
+    check_objects({o for _, objects in pairs for o in objects})
+    jobs = [(d, o, s, m) for d, objects in pairs for o in objects for m in methods for s in range(seeds)]
+    learned = {}
+    trials = []
+    meshcat = None
+    if out is not None:
+        from pipeline.visualise import start_meshcat
+
+        meshcat = start_meshcat()
+    for k, (d, o, s, m) in enumerate(jobs):
+        if d not in learned:
+            learned[d] = learn(demos[d], scenario)
+        if meshcat is not None:
+            meshcat.Delete()
+        t = run_trial(scenario, learned[d], demos[d], o, s, m, pose_noise, meshcat if m == "transfer" else None)
+        if out is not None and t.html is not None:
+            write_text_atomically(Path(out) / f"{d}__{_short(o)}__{m}__seed{s}.html", t.html)
+            t.html = None
+        trials.append(t)
+        if progress is not None:
+            progress(k + 1, len(jobs), t)
+    return trials
+
+
+def _short(object_id: str) -> str:
+    return Path(object_id).stem if ("/" in object_id or "." in object_id) else object_id
+
+
+def tables(trials: list[Trial]) -> str:
+    """Table I (success by split, method beside baseline) and Table II (per pair), as the paper lays
+    them out, with the median time per trial by stage."""
+    methods = [m for m in METHODS if any(t.method == m for t in trials)]
+
+    def cell(ts):
+        s = summary(ts)
+        if not s["trials"]:
+            return "-"
+        lo, hi = s["wilson95"]
+        return f"{s['successes']}/{s['trials']} ({100 * s['success_rate']:.0f}%, {100 * lo:.0f}-{100 * hi:.0f})"
+
+    lines = ["Table I: successes / trials (rate, 95% Wilson interval)"]
+    lines.append(f"  {'split':<10}" + "".join(f"{m:<28}" for m in methods))
+    for split in ("training", "novel"):
+        row = [cell([t for t in trials if t.split == split and t.method == m]) for m in methods]
+        lines.append(f"  {split:<10}" + "".join(f"{c:<28}" for c in row))
+    lines.append(f"  {'all':<10}" + "".join(f"{cell([t for t in trials if t.method == m]):<28}" for m in methods))
+    lines.append("")
+    lines.append("Table II: per pair")
+    lines.append(f"  {'demonstration':<27}{'object':<26}{'split':<10}" + "".join(f"{m:<28}" for m in methods))
+    pairs = list(dict.fromkeys((t.demo, t.object) for t in trials))
+    for d, o in pairs:
+        ts = [t for t in trials if (t.demo, t.object) == (d, o)]
+        lines.append(
+            f"  {d:<27}{_short(o):<26}{ts[0].split:<10}"
+            + "".join(f"{cell([t for t in ts if t.method == m]):<28}" for m in methods)
+        )
+    modes = {}
+    for t in trials:
+        if not t.success:
+            modes[(t.method, t.failure_mode)] = modes.get((t.method, t.failure_mode), 0) + 1
+    if modes:
+        lines.append("")
+        lines.append("Failures: " + "; ".join(f"{m} {f}: {n}" for (m, f), n in sorted(modes.items(), key=str)))
+    lines.append("")
+    for m in methods:
+        ts = [t for t in trials if t.method == m]
+        med = {k: float(np.median([getattr(t, k) for t in ts])) for k in ("plan_s", "refine_s", "sim_s")}
+        lines.append(
+            f"Median time per {m} trial: plan {med['plan_s']:.1f} s, refine {med['refine_s']:.1f} s, "
+            f"simulate {med['sim_s']:.1f} s"
+        )
+    return "\n".join(lines)

@@ -93,16 +93,16 @@ def test_cli_lists_hands_as_json():
 @pytest.mark.parametrize(
     "args, needle",
     [
-        (["demo", "--scenario", "/no/such/scenario.yaml"], "scenario file not found"),
-        (["demo", "--scenario-text", "{hand: [1, 2"], "malformed scenario"),
-        (["demo", "--scenario-text", "{no_such_key: 1}"], "no_such_key"),
+        (["scripted", "--scenario", "/no/such/scenario.yaml"], "scenario file not found"),
+        (["scripted", "--scenario-text", "{hand: [1, 2"], "malformed scenario"),
+        (["evaluate", "--scenario-text", "{no_such_key: 1}"], "no_such_key"),
         (["demo", "--scenario-text", "{hand: no_such_hand}"], "unknown hand"),
         (["bench-fk", "--hand", "no_such_hand"], "unknown hand"),
     ],
 )
 def test_cli_bad_input_is_one_line_exit_2(tmp_path, args, needle):
     out = tmp_path / "out"
-    r = _cli(*args, *(["--out", str(out)] if args[0] == "demo" else []))
+    r = _cli(*args, *(["--out", str(out)] if args[0] in ("demo", "scripted") else []))
     assert r.returncode == 2
     lines = [line for line in r.stderr.splitlines() if line.strip()]
     assert len(lines) == 1 and needle in lines[0], r.stderr
@@ -113,7 +113,7 @@ def test_cli_bad_input_is_one_line_exit_2(tmp_path, args, needle):
 def test_cli_bad_hand_description_file(tmp_path):
     path = _edited_default(tmp_path, "thumb_distal", "thumb_nail")
     out = tmp_path / "out"
-    r = _cli("demo", "--out", str(out), "--scenario-text", f"{{hand: {path}}}")
+    r = _cli("scripted", "--out", str(out), "--scenario-text", f"{{hand: {path}}}")
     assert r.returncode == 2 and "unknown links: thumb_nail" in r.stderr, r.stderr
     assert len(r.stderr.strip().splitlines()) == 1
     assert not out.exists()

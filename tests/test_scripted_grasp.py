@@ -31,7 +31,7 @@ def test_open_hand_lifts_nothing():
 
 @pytest.mark.slow
 def test_demo_writes_summary_and_replay(tmp_path):
-    assert main(["demo", "--out", str(tmp_path), "--quiet"]) == 0
+    assert main(["scripted", "--out", str(tmp_path), "--quiet"]) == 0
     summary = json.loads((tmp_path / "scripted_grasp.json").read_text())
     assert summary["success"] and summary["lift_m"] >= 0.20
     html = (tmp_path / "scripted_grasp.html").read_text()
