@@ -82,9 +82,12 @@ class ArmIK:
 class RefineConfig:
     # Ranked clusters tried, best first, before the search gives up ("no feasible candidate").
     max_candidates: int = 25
-    # Clearance (m) the arm keeps from everything and the hand from the table, everywhere; and the
-    # hand from the object at the pre-grasp and along the approach.
+    # Clearance (m) the arm keeps from the object and the table, and the hand from the object at the
+    # pre-grasp, everywhere.
     clearance: float = 0.003
+    # Depth (m) the hand may touch the table by (a pinch of something low grazes it, as the
+    # optimiser allows).
+    table_penetration: float = 0.003
     # Depth (m) the hand may press into the object at the grasp, where they touch by design, and
     # graze it on the last part of the approach (a thumb entering a cup brushes its rim).
     grasp_penetration: float = 0.006
@@ -97,6 +100,9 @@ class RefineConfig:
     via_height: float = 0.15
     # The drives close towards q + squeeze (h_g - h_t): past first contact, so they squeeze.
     squeeze: float = 1.0
+    # How open the hand arrives, as fractions of the demonstrated opening h_t - h_g, tried in turn
+    # while the open hand collides at the grasp.
+    openings: list[float] = dataclasses.field(default_factory=lambda: [1.0, 0.5, 0.25])
     # Random restarts of each inverse-kinematics solve after the seeded one.
     ik_restarts: int = 4
     # The arm moves at most this fraction of its joint velocity limits between knots.
@@ -231,16 +237,23 @@ class Workcell:
             out[key] = min(out.get(key, np.inf), pair.distance)
         return out
 
-    def violation(self, q_arm, q_hand, clearance: float, grasp_penetration: float | None) -> str | None:
-        """None when the robot is clear; else "collision (<group>-<group>)". grasp_penetration: the
-        depth the hand may press into the object (None: it must keep the clearance too)."""
+    def violation(
+        self, q_arm, q_hand, clearance: float, grasp_penetration: float | None, table_penetration: float = 0.0
+    ) -> str | None:
+        """None when the robot is clear; else "collision (<group>-<group>)". The arm keeps the
+        clearance from the object and the table; the hand may press into the object by
+        grasp_penetration (None: it keeps the clearance too) and into the table by table_penetration."""
         for (a, b), d in self.distances(q_arm, q_hand).items():
-            if (a, b) == ("hand", "object") and grasp_penetration is not None:
-                if d < -grasp_penetration:
-                    return "collision (hand-object)"
-            elif "arm" in (a, b) or "hand" in (a, b):
-                if d < clearance - 1e-4:
-                    return f"collision ({a}-{b})"
+            if (a, b) == ("hand", "object"):
+                limit = clearance if grasp_penetration is None else -grasp_penetration
+            elif (a, b) == ("hand", "table"):
+                limit = -table_penetration
+            elif "arm" in (a, b):
+                limit = clearance
+            else:
+                continue
+            if d < limit - 1e-4:
+                return f"collision ({a}-{b})"
         return None
 
     def solve_ik(
@@ -266,7 +279,7 @@ class Workcell:
         ik.AddPositionConstraint(self.H, [0, 0, 0], plant.world_frame(), p - 1e-4, p + 1e-4)
         ik.AddOrientationConstraint(plant.world_frame(), X.rotation(), self.H, RotationMatrix(), 1e-3)
         if clearance is not None:
-            ik.AddMinimumDistanceLowerBoundConstraint(clearance, 0.01)
+            ik.AddMinimumDistanceLowerBoundConstraint(clearance, 0.01 + clearance)
         q0 = plant.GetPositions(context).copy()
         # Only the arm moves: the hand's joints and the object's free body keep their values.
         held = np.setdiff1d(np.arange(plant.num_positions()), self.arm_index)
@@ -293,11 +306,12 @@ def _motion_for(workcell, cfg: RefineConfig, X_WH, q, X_pre, q_open, q_closed, l
     q_grasp = workcell.solve_ik(X_WH, q_open, home, None, restarts=restarts, rng=rng)
     if q_grasp is None:
         return None, "unreachable"
-    q_grasp = workcell.solve_ik(X_WH, q_open, q_grasp, cfg.clearance, grasp=True, restarts=restarts, rng=rng)
-    if q_grasp is None:
-        return None, "collision (arm at the grasp)"
-    # The hand arrives open; closing is the physics' business.
-    why = workcell.violation(q_grasp, q_open, cfg.clearance, cfg.grasp_penetration)
+    # The hand arrives open; closing is the physics' business. The IK keeps the arm clear; a hand
+    # that must graze the table to be there is judged by the check that follows.
+    if workcell.violation(q_grasp, q_open, cfg.clearance, cfg.grasp_penetration, cfg.table_penetration):
+        q_clear = workcell.solve_ik(X_WH, q_open, q_grasp, 0.0, grasp=True, restarts=restarts, rng=rng)
+        q_grasp = q_grasp if q_clear is None else q_clear
+    why = workcell.violation(q_grasp, q_open, cfg.clearance, cfg.grasp_penetration, cfg.table_penetration)
     if why is not None:
         return None, why + " at the grasp"
     q_pre = workcell.solve_ik(X_pre, q_open, q_grasp, cfg.clearance, restarts=restarts, rng=rng)
@@ -308,8 +322,12 @@ def _motion_for(workcell, cfg: RefineConfig, X_WH, q, X_pre, q_open, q_closed, l
     approach = []
     seed = q_pre
     for X in interpolate_poses(X_pre, X_WH, cfg.approach_samples):
-        q_k = workcell.solve_ik(X, q_open, seed, cfg.clearance, grasp=True, restarts=restarts, rng=rng)
-        if q_k is None or workcell.violation(q_k, q_open, cfg.clearance, cfg.approach_penetration) is not None:
+        q_k = workcell.solve_ik(X, q_open, seed, 0.0, grasp=True, restarts=restarts, rng=rng)
+        if q_k is None:
+            q_k = workcell.solve_ik(X, q_open, seed, None, restarts=restarts, rng=rng)
+        if q_k is None or workcell.violation(
+            q_k, q_open, cfg.clearance, cfg.approach_penetration, cfg.table_penetration
+        ):
             return None, "collision on the approach"
         approach.append(q_k)
         seed = q_k
@@ -374,7 +392,13 @@ def refine(workcell, candidates, demo, kin, cfg: RefineConfig, rng: np.random.Ge
     rejected = []
     for rank, (X_WH, q) in enumerate(candidates[: cfg.max_candidates]):
         X_pre, q_open, q_closed = grasp_motion_of(demo, kin.hand, kin, X_WH, q, cfg.squeeze)
-        plan, why = _motion_for(workcell, cfg, X_WH, q, X_pre, q_open, q_closed, cfg.lift_m, rng)
+        # A hand opened as wide as the demonstration's may not fit where this grasp is (fingers
+        # through the table under a low object): then it arrives less open.
+        for opening in cfg.openings:
+            q_arrive = kin.clamp((q + opening * (q_open - q))[None])[0]
+            plan, why = _motion_for(workcell, cfg, X_WH, q, X_pre, q_arrive, q_closed, cfg.lift_m, rng)
+            if plan is not None or not why.startswith("collision (hand-"):
+                break
         if plan is not None:
             return Refined(rank, plan, np.asarray(X_WH), rejected, time.perf_counter() - t0)
         rejected.append((rank, why))

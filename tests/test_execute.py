@@ -1,0 +1,60 @@
+"""From candidate to lifted object (issue 6): refinement, the joint-space plan, execution by physics."""
+
+import dataclasses
+
+import pytest
+
+from pipeline.demonstration import load_demonstration
+from pipeline.evaluate import run_trial, summary, tables, wilson95
+from pipeline.learn import learn
+from pipeline.scenario import load_scenario
+
+
+@pytest.fixture(scope="module")
+def rim():
+    scenario = load_scenario()
+    demo = load_demonstration("rim-water_glass")
+    return scenario, demo, learn(demo, scenario)
+
+
+def test_full_transfer_lifts_the_novel_object(rim):
+    """Learn on the glass, plan on a tea cup, refine (collision queries, IK), simulate: lifted, by physics."""
+    scenario, demo, learned = rim
+    t = run_trial(scenario, learned, demo, "tea_cup_1", seed=0)
+    assert t.split == "novel" and t.method == "transfer"
+    assert t.success, (t.failure_mode, t.lift_m, t.rejections)
+    assert t.lift_m >= 0.20 and len(t.fingers) >= 2
+    assert t.plan_s > 0 and t.sim_s > 0
+
+
+def test_object_out_of_reach_is_a_named_failure(rim):
+    """The tea cup 2 m in front of the arm's base: no exception, a failure by name, nothing simulated."""
+    scenario, demo, learned = rim
+    far = dataclasses.replace(scenario, planning=dataclasses.replace(scenario.planning, object_xy=[2.0, 0.0]))
+    t = run_trial(far, learned, demo, "tea_cup_1", seed=0)
+    assert not t.success and t.failure_mode == "IK failure", (t.failure_mode, t.rejections)
+    assert t.sim_s == 0.0 and set(t.rejections) == {"unreachable"}
+
+
+def test_wilson_interval_and_tables():
+    lo, hi = wilson95(9, 10)
+    assert lo == pytest.approx(0.5958, abs=1e-3) and hi == pytest.approx(0.9821, abs=1e-3)
+    assert wilson95(0, 0) == (0.0, 1.0)
+    from pipeline.evaluate import Trial
+
+    ts = [
+        Trial("tea_cup_1", "rim-water_glass", "novel", s, m, s % 2 == 0, None if s % 2 == 0 else "slipped in lift",
+              0.25 if s % 2 == 0 else 0.0, 3.0, 0.2, 2.0, 0, 0.0)
+        for s in range(4) for m in ("transfer", "baseline")
+    ]  # fmt: skip
+    assert summary(ts)["successes"] == 4
+    text = tables(ts)
+    assert "Table I" in text and "Table II" in text and "2/4" in text and "slipped in lift" in text
+
+
+def test_evaluate_cli_rejects_a_bad_object_before_any_trial(tmp_path):
+    from pipeline.cli import main
+
+    out = tmp_path / "out.json"
+    args = ["evaluate", "--demo", "rim-water_glass", "--object", "tea_cup_1", "no_such_object", "--json", str(out)]
+    assert main(args) == 2 and not out.exists()
