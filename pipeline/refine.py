@@ -81,15 +81,15 @@ class ArmIK:
 @dataclasses.dataclass
 class RefineConfig:
     # Ranked clusters tried, best first, before the search gives up ("no feasible candidate").
-    max_candidates: int = 25
-    # Clearance (m) the arm keeps from the object and the table, and the hand from the object at the
-    # pre-grasp, everywhere.
+    max_candidates: int = 8
+    # Clearance (m) the arm keeps from the object and the table, everywhere.
     clearance: float = 0.003
     # Depth (m) the hand may touch the table by (a pinch of something low grazes it, as the
     # optimiser allows).
     table_penetration: float = 0.003
     # Depth (m) the hand may press into the object at the grasp, where they touch by design, and
-    # graze it on the last part of the approach (a thumb entering a cup brushes its rim).
+    # graze it at the pre-grasp and on the approach (a thumb entering a cup brushes its rim; open
+    # fingers slide down beside a thin tube).
     grasp_penetration: float = 0.006
     approach_penetration: float = 0.004
     # Wrist poses checked (and solved) along the approach, pre-grasp and grasp excluded.
@@ -101,10 +101,11 @@ class RefineConfig:
     # The drives close towards q + squeeze (h_g - h_t): past first contact, so they squeeze.
     squeeze: float = 1.0
     # How open the hand arrives, as fractions of the demonstrated opening h_t - h_g, tried in turn
-    # while the open hand collides at the grasp.
-    openings: list[float] = dataclasses.field(default_factory=lambda: [1.0, 0.5, 0.25])
+    # while the open hand collides (wider to clear a thin object at the pre-grasp, narrower to
+    # clear the table at the grasp).
+    openings: list[float] = dataclasses.field(default_factory=lambda: [1.0, 0.4])
     # Random restarts of each inverse-kinematics solve after the seeded one.
-    ik_restarts: int = 4
+    ik_restarts: int = 2
     # The arm moves at most this fraction of its joint velocity limits between knots.
     velocity_fraction: float = 0.25
     # The lift of the wrist after closing, metres.
@@ -308,16 +309,26 @@ def _motion_for(workcell, cfg: RefineConfig, X_WH, q, X_pre, q_open, q_closed, l
         return None, "unreachable"
     # The hand arrives open; closing is the physics' business. The IK keeps the arm clear; a hand
     # that must graze the table to be there is judged by the check that follows.
-    if workcell.violation(q_grasp, q_open, cfg.clearance, cfg.grasp_penetration, cfg.table_penetration):
+    # (The hand's pose is fixed there, so only an arm collision can be solved away.)
+    why = workcell.violation(q_grasp, q_open, cfg.clearance, cfg.grasp_penetration, cfg.table_penetration)
+    if why is not None and "arm" in why:
         q_clear = workcell.solve_ik(X_WH, q_open, q_grasp, 0.0, grasp=True, restarts=restarts, rng=rng)
         q_grasp = q_grasp if q_clear is None else q_clear
     why = workcell.violation(q_grasp, q_open, cfg.clearance, cfg.grasp_penetration, cfg.table_penetration)
     if why is not None:
         return None, why + " at the grasp"
-    q_pre = workcell.solve_ik(X_pre, q_open, q_grasp, cfg.clearance, restarts=restarts, rng=rng)
+    q_pre = workcell.solve_ik(X_pre, q_open, q_grasp, None, restarts=restarts, rng=rng)
     if q_pre is None:
-        reach = workcell.solve_ik(X_pre, q_open, q_grasp, None, restarts=restarts, rng=rng)
-        return None, "unreachable" if reach is None else "collision at the pre-grasp"
+        return None, "unreachable"
+    why = workcell.violation(q_pre, q_open, cfg.clearance, cfg.approach_penetration, cfg.table_penetration)
+    if why is not None:
+        if "arm" not in why:
+            return None, "collision at the pre-grasp"
+        q_pre = workcell.solve_ik(X_pre, q_open, q_pre, 0.0, restarts=restarts, rng=rng)
+        if q_pre is None or workcell.violation(
+            q_pre, q_open, cfg.clearance, cfg.approach_penetration, cfg.table_penetration
+        ):
+            return None, "collision at the pre-grasp"
     # The approach, solved at intermediate wrist poses (no penetration of the object on the way).
     approach = []
     seed = q_pre
@@ -397,7 +408,7 @@ def refine(workcell, candidates, demo, kin, cfg: RefineConfig, rng: np.random.Ge
         for opening in cfg.openings:
             q_arrive = kin.clamp((q + opening * (q_open - q))[None])[0]
             plan, why = _motion_for(workcell, cfg, X_WH, q, X_pre, q_arrive, q_closed, cfg.lift_m, rng)
-            if plan is not None or not why.startswith("collision (hand-"):
+            if plan is not None or not (why.startswith("collision (hand-") or why == "collision at the pre-grasp"):
                 break
         if plan is not None:
             return Refined(rank, plan, np.asarray(X_WH), rejected, time.perf_counter() - t0)
