@@ -205,7 +205,12 @@ def run_trials(scenario, pairs, seeds: int, methods=("transfer",), pose_noise=(0
             learned[d] = learn(demos[d], scenario)
         if meshcat is not None:
             meshcat.Delete()
-        t = run_trial(scenario, learned[d], demos[d], o, s, m, pose_noise, meshcat if m == "transfer" else None)
+        try:
+            t = run_trial(scenario, learned[d], demos[d], o, s, m, pose_noise, meshcat if m == "transfer" else None)
+        except (UserError, ValueError, RuntimeError) as e:
+            # A trial that raises is recorded as failed, with its error, and the run goes on.
+            split = "training" if o == demos[d].object.id else "novel"
+            t = Trial(o, d, split, s, m, False, "error", 0.0, 0.0, 0.0, 0.0, -1, 0.0, error=f"{type(e).__name__}: {e}")
         if out is not None and t.html is not None:
             write_text_atomically(Path(out) / f"{d}__{_short(o)}__{m}__seed{s}.html", t.html)
             t.html = None

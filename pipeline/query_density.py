@@ -164,7 +164,18 @@ def _draw(d: PoseDensity, k: np.ndarray, rng):
 
 
 def build_query_densities(model, features: SurfaceFeatures, rng: np.random.Generator, config=None) -> dict:
-    """Returns {link name: PoseDensity} for every link with a contact model in a LearnedModel."""
+    """Returns {link name: PoseDensity} for every link with a contact model in a LearnedModel whose
+    curvatures some surface feature of the object matches (ValueError when none does)."""
     cfg = config or QueryConfig()
     tree = cKDTree(features.p) if cfg.surface_agreement else None
-    return {name: build_query_density(m, features, rng, cfg, tree)[0] for name, m in model.contact_models.items()}
+    out = {}
+    for name, m in model.contact_models.items():
+        try:
+            out[name] = build_query_density(m, features, rng, cfg, tree)[0]
+        except ValueError:
+            # No surface of this object looks like what the link touched: the link is left out
+            # (as a link without a contact model), the others still guide the search.
+            continue
+    if not out:
+        raise ValueError("no surface feature of the object matches any link's contact model")
+    return out
