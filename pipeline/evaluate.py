@@ -262,9 +262,13 @@ def tables(trials: list[Trial]) -> str:
     lines.append("")
     for m in methods:
         ts = [t for t in trials if t.method == m]
-        med = {k: float(np.median([getattr(t, k) for t in ts])) for k in ("plan_s", "refine_s", "sim_s")}
+        # Over the trials that reached each stage (a trial refused at refinement simulates nothing).
+        med = {}
+        for k in ("plan_s", "refine_s", "sim_s"):
+            ran = [getattr(t, k) for t in ts if getattr(t, k) > 0]
+            med[k] = f"{np.median(ran):.1f} s ({len(ran)})" if ran else "-"
         lines.append(
-            f"Median time per {m} trial: plan {med['plan_s']:.1f} s, refine {med['refine_s']:.1f} s, "
-            f"simulate {med['sim_s']:.1f} s"
+            f"Median time per {m} trial, over the trials that ran the stage: plan {med['plan_s']}, "
+            f"refine {med['refine_s']}, simulate {med['sim_s']}"
         )
     return "\n".join(lines)

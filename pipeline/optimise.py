@@ -55,6 +55,10 @@ class OptimiseConfig:
     table_z: float = 0.0
     # Object points kept for the penetration check.
     collision_points: int = 3000
+    # Penetration of the hand at the pre-grasp (the wrist moved back along the demonstrated
+    # approach, the hand opened by h_t - h_g) counts this many times the grasp's, so that the
+    # search prefers grasps the hand can come to (the framework checks its approach path too).
+    approach_weight: float = 1.0
 
 
 class LinkProbes:
@@ -107,6 +111,9 @@ class Problem:
     p_WO: np.ndarray  # (m, 3) object points for collision
     n_WO: np.ndarray  # (m, 3) their outward normals
     config: OptimiseConfig
+    # The demonstrated approach: the pre-grasp wrist in the grasp's wrist frame X_HgHt (4, 4) and
+    # the hand's opening h_t - h_g (n_actuated,); None for no approach term.
+    approach: tuple | None = None
 
     def __post_init__(self):
         self.links = [name for name in self.kin.hand.links if name in self.query]
@@ -175,12 +182,12 @@ class CompiledScorer:
         """Returns the interpolated signed distance (n,) at points p (n, 3); +inf outside the grid."""
         return np.array([_compiled._sdf_at(x, y, z, self.s_origin, self.s_h, self.s_dims, self.s_val) for x, y, z in p])
 
-    def __call__(self, X_WH: np.ndarray, angles: np.ndarray, table_z: float):
+    def __call__(self, X_WH: np.ndarray, angles: np.ndarray, table_z: float, densities: bool = True):
         """Returns (per-link log densities (n, L'), penetration depth (n,) m) at X_WH (n, 4, 4) with every
-        driven joint angles (n, F)."""
+        driven joint angles (n, F); densities False: the penetration alone (per-link is (n, 0))."""
         return _compiled.score_batch(
             np.ascontiguousarray(X_WH), np.ascontiguousarray(angles), self.parent, self.column, self.A,
-            self.link_body, *self.densities.tables,
+            self.link_body if densities else self.link_body[:0], *self.densities.tables,
             self.probe_c, self.probe_r, self.probe_body, self.s_origin, self.s_h, self.s_dims, self.s_val,
             float(table_z),
         )  # fmt: skip
@@ -196,6 +203,11 @@ def score(problem: Problem, X_WH: np.ndarray, q: np.ndarray) -> tuple[np.ndarray
     per_link, depth = problem.scorer(X_WH, problem.kin.full_joints(q), cfg.table_z)
     per_link = np.maximum(per_link, cfg.log_floor)
     total = problem.hand_model.score_samples(q) + per_link.sum(axis=1)
+    if problem.approach is not None and cfg.approach_weight > 0:
+        X_gt, opening = problem.approach
+        q_open = problem.kin.clamp(q + opening)
+        _, depth_pre = problem.scorer(X_WH @ X_gt, problem.kin.full_joints(q_open), cfg.table_z, densities=False)
+        depth = depth + cfg.approach_weight * depth_pre
     return total - cfg.penetration_weight * depth, per_link
 
 

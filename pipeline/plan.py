@@ -61,7 +61,11 @@ def make_problem(learned, features, query: dict, config: PlanConfig, rng: np.ran
     kin, probes = hand_setup(learned.hand_id)
     k = min(config.optimise.collision_points, len(features))
     sub = np.sort(rng.choice(len(features), k, replace=False))
-    return Problem(kin, learned.hand_model, query, probes, features.p[sub], features.n[sub], config.optimise)
+    X_gt = np.linalg.inv(learned.X_WH_g) @ learned.X_WH_t
+    opening = learned.hand_model.h_t_ - learned.hand_model.h_g_
+    return Problem(
+        kin, learned.hand_model, query, probes, features.p[sub], features.n[sub], config.optimise, (X_gt, opening)
+    )
 
 
 def plan(learned, points: np.ndarray, normals: np.ndarray, scenario, rng: np.random.Generator) -> PlanResult:

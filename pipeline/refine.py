@@ -81,7 +81,7 @@ class ArmIK:
 @dataclasses.dataclass
 class RefineConfig:
     # Ranked clusters tried, best first, before the search gives up ("no feasible candidate").
-    max_candidates: int = 8
+    max_candidates: int = 20
     # Clearance (m) the arm keeps from the object and the table, everywhere.
     clearance: float = 0.003
     # Depth (m) the hand may touch the table by (a pinch of something low grazes it, as the
@@ -348,14 +348,14 @@ def _motion_for(workcell, cfg: RefineConfig, X_WH, q, X_pre, q_open, q_closed, l
     if q_lift is None:
         return None, "unreachable (lift)"
     # Home -> pre-grasp: direct if clear, else through a via point above the pre-grasp.
+    graze = (cfg.path_samples, cfg.clearance, cfg.approach_penetration, cfg.table_penetration)
     way = [home, q_pre]
-    if path_violation(workcell, home, q_pre, q_open, cfg.path_samples, cfg.clearance) is not None:
+    if path_violation(workcell, home, q_pre, q_open, *graze) is not None:
         X_via = np.array(X_pre, float)
         X_via[2, 3] += cfg.via_height
         q_via = workcell.solve_ik(X_via, q_open, q_pre, cfg.clearance, restarts=restarts, rng=rng)
         if q_via is None or any(
-            path_violation(workcell, a, b, q_open, cfg.path_samples, cfg.clearance) is not None
-            for a, b in ((home, q_via), (q_via, q_pre))
+            path_violation(workcell, a, b, q_open, *graze) is not None for a, b in ((home, q_via), (q_via, q_pre))
         ):
             return None, "collision on the path from home"
         way = [home, q_via, q_pre]

@@ -25,11 +25,14 @@ def interpolate_poses(X_a: np.ndarray, X_b: np.ndarray, n: int) -> list[np.ndarr
     return out
 
 
-def path_violation(workcell, q_a, q_b, q_hand, samples: int, clearance: float) -> str | None:
-    """None when the straight joint-space path q_a -> q_b (hand at q_hand) keeps the clearance at
-    `samples` points; else the first collision found."""
+def path_violation(
+    workcell, q_a, q_b, q_hand, samples: int, clearance: float, graze: float = 0.0, table: float = 0.0
+) -> str | None:
+    """None when the straight joint-space path q_a -> q_b (hand at q_hand) is clear at `samples`
+    points (the arm by `clearance`; the hand may graze the object by `graze` and the table by
+    `table`, m, as at the pre-grasp it ends at); else the first collision found."""
     for t in np.linspace(0.0, 1.0, samples):
-        why = workcell.violation((1 - t) * q_a + t * q_b, q_hand, clearance, None)
+        why = workcell.violation((1 - t) * q_a + t * q_b, q_hand, clearance, graze, table)
         if why is not None:
             return why
     return None
