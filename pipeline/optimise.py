@@ -58,7 +58,11 @@ class OptimiseConfig:
     # Penetration of the hand at the pre-grasp (the wrist moved back along the demonstrated
     # approach, the hand opened by h_t - h_g) counts this many times the grasp's, so that the
     # search prefers grasps the hand can come to (the framework checks its approach path too).
-    approach_weight: float = 1.0
+    # Off by default: measured on experiment 1 it did not raise the novel-object rate (8/45 on,
+    # 9/45 off), and it moved the handle self-transfer off the demonstration (23 mm instead of 17).
+    approach_weight: float = 0.0
+    # Depth (m) the open hand may graze the object by at the pre-grasp, as refine.approach_penetration.
+    approach_tolerance: float = 0.004
 
 
 class LinkProbes:
@@ -150,6 +154,8 @@ class CompiledScorer:
             b.append(np.full(len(pc), bodies[i], np.int64))
         self.probe_c, self.probe_body = np.concatenate(c), np.concatenate(b)
         self.probe_r = np.maximum(np.concatenate(r) - problem.config.penetration_tolerance, 0.0)
+        # At the pre-grasp the hand may graze the object as much as the refinement lets it.
+        self.probe_r_approach = np.maximum(np.concatenate(r) - problem.config.approach_tolerance, 0.0)
         # The object's signed distance on a voxel grid.
         h = sdf_spacing
         reach = float(self.probe_r.max(initial=0.0)) + 2 * h
@@ -184,11 +190,13 @@ class CompiledScorer:
 
     def __call__(self, X_WH: np.ndarray, angles: np.ndarray, table_z: float, densities: bool = True):
         """Returns (per-link log densities (n, L'), penetration depth (n,) m) at X_WH (n, 4, 4) with every
-        driven joint angles (n, F); densities False: the penetration alone (per-link is (n, 0))."""
+        driven joint angles (n, F); densities False: the penetration alone (per-link is (n, 0)), with the
+        approach's tolerance."""
         return _compiled.score_batch(
             np.ascontiguousarray(X_WH), np.ascontiguousarray(angles), self.parent, self.column, self.A,
             self.link_body if densities else self.link_body[:0], *self.densities.tables,
-            self.probe_c, self.probe_r, self.probe_body, self.s_origin, self.s_h, self.s_dims, self.s_val,
+            self.probe_c, self.probe_r if densities else self.probe_r_approach, self.probe_body,
+            self.s_origin, self.s_h, self.s_dims, self.s_val,
             float(table_z),
         )  # fmt: skip
 
