@@ -1,0 +1,153 @@
+"""Partial object models: what simulated depth cameras see of an object on the table (Sec. V, the
+paper's Type 2 models from two views).
+
+Drake's RgbdSensor renders depth through RenderEngineVtk (headless); each image is back-projected to
+a cloud in world, with a stated noise model (a consumer depth camera's: Gaussian noise growing with
+the square of the depth, and random dropout), the table and everything outside a workspace box
+removed, normals by PCA turned towards the camera that saw each point, and the views merged.
+"""
+
+import dataclasses
+
+import numpy as np
+
+from pipeline.errors import UserError
+
+
+@dataclasses.dataclass
+class DepthCameraConfig:
+    # Image size (pixels) and vertical field of view (degrees).
+    width: int = 640
+    height: int = 480
+    fov_y_deg: float = 45.0
+    # Depth range (m); returns outside it are dropped.
+    min_depth: float = 0.1
+    max_depth: float = 2.0
+    # Noise: standard deviation sigma(z) = noise_a + noise_b (z - noise_z0)^2 (m), the Kinect-like
+    # model of Nguyen, Izadi and Lovell (2012); and the share of pixels that return nothing.
+    noise_a: float = 0.0012
+    noise_b: float = 0.0019
+    noise_z0: float = 0.4
+    dropout: float = 0.02
+    # Camera positions relative to the object's centre (m), each looking at it: the default two
+    # views from the front-left and front-right, above the table (as the paper's two views).
+    views: list[list[float]] = dataclasses.field(default_factory=lambda: [[-0.35, -0.35, 0.35], [-0.35, 0.35, 0.35]])
+    # Points within this height (m) of the table top are the table (a few noise sigmas at 0.6 m);
+    # points farther than this from the object's bounding box are outside the workspace.
+    table_margin: float = 0.008
+    workspace_margin: float = 0.05
+    # Radius (m) of the PCA normal estimation.
+    normal_radius: float = 0.015
+
+
+def look_at(p_WC: np.ndarray, p_WT: np.ndarray) -> np.ndarray:
+    """Returns X_WC (4, 4) of a camera at p_WC looking at p_WT (Drake's camera frame: +z along the
+    optical axis, +x right, +y down in the image), with the image's up towards world +z."""
+    z = np.asarray(p_WT, float) - p_WC
+    z /= np.linalg.norm(z)
+    x = np.cross(z, [0.0, 0.0, 1.0])
+    if np.linalg.norm(x) < 1e-9:
+        x = np.array([1.0, 0.0, 0.0])
+    x /= np.linalg.norm(x)
+    y = np.cross(z, x)
+    X = np.eye(4)
+    X[:3, :3] = np.stack([x, y, z], axis=1)
+    X[:3, 3] = p_WC
+    return X
+
+
+def render_depth(object_sdf: str, X_WO: np.ndarray, cameras: list[np.ndarray], config: DepthCameraConfig):
+    """Returns [(depth (h, w) float32 metres, inf where nothing returns), ...], one per camera pose
+    X_WC (4, 4), of the object at X_WO on the table, rendered by RenderEngineVtk."""
+    from pydrake.geometry import (
+        ClippingRange,
+        DepthRange,
+        DepthRenderCamera,
+        MakeRenderEngineVtk,
+        RenderCameraCore,
+        RenderEngineVtkParams,
+    )
+    from pydrake.math import RigidTransform
+    from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.sensors import CameraInfo, RgbdSensor
+
+    from pipeline.paths import make_parser
+
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
+    scene_graph.AddRenderer("vtk", MakeRenderEngineVtk(RenderEngineVtkParams()))
+    parser = make_parser(plant)
+    (table,) = parser.AddModels(url="package://grasp_transfer_sdf/table.sdf")
+    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("table_top", table))
+    (instance,) = parser.AddModels(object_sdf)
+    body = plant.get_body(plant.GetBodyIndices(instance)[0])
+    plant.WeldFrames(plant.world_frame(), body.body_frame(), RigidTransform(np.asarray(X_WO)))
+    plant.Finalize()
+    info = CameraInfo(config.width, config.height, np.radians(config.fov_y_deg))
+    core = RenderCameraCore("vtk", info, ClippingRange(0.01, 5.0), RigidTransform())
+    camera = DepthRenderCamera(core, DepthRange(config.min_depth, config.max_depth))
+    sensors = []
+    for X_WC in cameras:
+        sensor = builder.AddSystem(RgbdSensor(scene_graph.world_frame_id(), RigidTransform(np.asarray(X_WC)), camera))
+        builder.Connect(scene_graph.get_query_output_port(), sensor.query_object_input_port())
+        sensors.append(sensor)
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    out = []
+    for sensor in sensors:
+        image = sensor.depth_image_32F_output_port().Eval(sensor.GetMyContextFromRoot(context))
+        depth = np.array(image.data, dtype=np.float32).reshape(config.height, config.width)
+        depth[(depth <= config.min_depth) | (depth >= config.max_depth) | ~np.isfinite(depth)] = np.inf
+        out.append(depth)
+    return out, info
+
+
+def back_project(depth: np.ndarray, info, X_WC: np.ndarray) -> np.ndarray:
+    """Returns the (m, 3) world points of a depth image's finite pixels (pinhole model of `info`)."""
+    v, u = np.nonzero(np.isfinite(depth))
+    z = depth[v, u].astype(float)
+    x = (u - info.center_x()) * z / info.focal_x()
+    y = (v - info.center_y()) * z / info.focal_y()
+    p_C = np.stack([x, y, z], axis=1)
+    return p_C @ X_WC[:3, :3].T + X_WC[:3, 3]
+
+
+def observe(model, X_WO: np.ndarray, rng: np.random.Generator, config: DepthCameraConfig | None = None, table_z=0.0):
+    """Returns (p_W (m, 3), n_W (m, 3), info dict): the merged, noisy, cropped cloud of the object at
+    X_WO as the configured depth cameras see it, normals towards the camera that saw each point.
+
+    info: {"render_s": seconds for all views, "points_per_view": [...], "cameras": [X_WC, ...]}.
+    """
+    import time
+
+    from pipeline.features import pca_normals
+
+    cfg = config or DepthCameraConfig()
+    v = np.asarray(model.mesh.vertices) @ X_WO[:3, :3].T + X_WO[:3, 3]
+    lo, hi = v.min(axis=0), v.max(axis=0)
+    centre = 0.5 * (lo + hi)
+    cameras = [look_at(centre + np.asarray(d, float), centre) for d in cfg.views]
+    t0 = time.perf_counter()
+    depths, cam_info = render_depth(str(model.sdf_path), X_WO, cameras, cfg)
+    render_s = time.perf_counter() - t0
+    points, seen_from, counts = [], [], []
+    for depth, X_WC in zip(depths, cameras, strict=True):
+        d = depth.copy()
+        finite = np.isfinite(d)
+        sigma = cfg.noise_a + cfg.noise_b * (d[finite] - cfg.noise_z0) ** 2
+        d[finite] += (sigma * rng.normal(size=sigma.shape)).astype(np.float32)
+        d[rng.random(d.shape) < cfg.dropout] = np.inf
+        p = back_project(d, cam_info, X_WC)
+        keep = (p[:, 2] > table_z + cfg.table_margin) & np.all(
+            (p >= lo - cfg.workspace_margin) & (p <= hi + cfg.workspace_margin), axis=1
+        )
+        p = p[keep]
+        counts.append(len(p))
+        points.append(p)
+        seen_from.append(np.broadcast_to(X_WC[:3, 3], p.shape))
+    p = np.concatenate(points)
+    if len(p) < 100:
+        raise UserError(f"the depth cameras see only {len(p)} points of the object")
+    n = pca_normals(p, np.concatenate(seen_from), radius=cfg.normal_radius)
+    return p, n, {"render_s": render_s, "points_per_view": counts, "cameras": cameras}

@@ -1,0 +1,61 @@
+"""Partial object models from simulated depth views (issue 7): rendering, back-projection, cropping."""
+
+import numpy as np
+import pytest
+
+from pipeline.objects import load_object
+from pipeline.plan import PlanConfig, object_pose
+from pipeline.sensing import DepthCameraConfig, look_at, observe
+
+
+def test_look_at_points_the_optical_axis_at_the_target():
+    X = look_at(np.array([1.0, 2.0, 3.0]), np.array([0.0, 0.0, 0.0]))
+    assert np.allclose(X[:3, :3].T @ X[:3, :3], np.eye(3))
+    assert np.allclose(X[:3, 2], -np.array([1.0, 2.0, 3.0]) / np.sqrt(14))
+    assert X[:3, 1] @ [0, 0, 1] < 0  # image down is world down
+
+
+@pytest.fixture(scope="module")
+def box_view():
+    model = load_object("dumpling_box")  # 0.15 x 0.10 x 0.05 m, lying flat
+    X_WO = object_pose(model, PlanConfig())
+    p, n, info = observe(model, X_WO, np.random.default_rng(0))
+    return model, X_WO, p, n, info
+
+
+def test_two_view_cloud_lies_on_the_box_and_covers_the_faces_the_cameras_see(box_view):
+    import trimesh
+
+    model, X_WO, p, n, info = box_view
+    mesh = model.mesh.copy()
+    mesh.apply_transform(X_WO)
+    _, d, _ = trimesh.proximity.closest_point(mesh, p[::5])
+    # The stated noise at about 0.6 m is 1.2-1.3 mm (sigma): within 3 mm of the surface, all of it.
+    assert np.median(d) < 0.001 and d.max() < 0.004
+    assert len(info["points_per_view"]) == 2 and min(info["points_per_view"]) > 1000
+    lo, hi = mesh.bounds
+
+    # The cameras stand at -x, one at -y and one at +y, above: they see the top, the -x face and both
+    # y faces, not the +x face behind the box (nor the bottom on the table).
+    def on(axis, value):
+        """Points on the face at p[axis] = value, away from its edges."""
+        others = [k for k in range(3) if k != axis]
+        inside = np.all((p[:, others] > lo[others] + 0.005) & (p[:, others] < hi[others] - 0.005), axis=1)
+        return (np.abs(p[:, axis] - value) < 0.003) & inside
+
+    for axis, value, name in ((2, hi[2], "top"), (0, lo[0], "-x"), (1, lo[1], "-y"), (1, hi[1], "+y")):
+        assert on(axis, value).sum() > 300, name
+    assert on(0, hi[0]).sum() == 0
+    assert p[:, 2].min() > 0.005  # the table is gone
+    # Normals face the cameras: on the top face, up.
+    assert np.mean(n[on(2, hi[2]), 2] > 0.9) > 0.9
+
+
+def test_too_few_points_is_a_clear_error():
+    from pipeline.errors import UserError
+
+    model = load_object("dumpling_box")
+    X_WO = object_pose(model, PlanConfig())
+    far = DepthCameraConfig(views=[[0.0, 0.0, 1.9]], max_depth=0.5)  # everything beyond the depth range
+    with pytest.raises(UserError, match="see only"):
+        observe(model, X_WO, np.random.default_rng(0), far)
