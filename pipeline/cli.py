@@ -167,7 +167,12 @@ def cmd_plan(args) -> int:
     hand = load_hand(learned.hand_id)
     rng = np.random.default_rng(seed)
     X_WO = object_pose(obj, scenario.planning)
-    p, n = object_cloud(obj, X_WO, rng, spacing=scenario.planning.cloud_spacing)
+    if args.partial:
+        from pipeline.sensing import observe
+
+        p, n, _ = observe(obj, X_WO, rng)
+    else:
+        p, n = object_cloud(obj, X_WO, rng, spacing=scenario.planning.cloud_spacing)
     result = plan(learned, p, n, scenario, rng)
     meta = {"object": args.object, "demo": learned.demo_name, "hand": hand.id, "seed": seed, "X_WO": X_WO.tolist()}
     doc = to_json(result, hand, meta)
@@ -354,7 +359,9 @@ def cmd_evaluate(args) -> int:
         noise = (mm, deg)
     logging.getLogger("drake").setLevel(logging.WARNING)
     t0 = time.perf_counter()
-    trials = run_trials(scenario, pairs, args.seeds, methods, noise, progress=_print_progress(args.quiet))
+    trials = run_trials(
+        scenario, pairs, args.seeds, methods, noise, progress=_print_progress(args.quiet), partial=args.partial
+    )
     if args.json:
         _write_trials(Path(args.json), trials)
     print(tables(trials))
@@ -398,6 +405,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seeds", type=int, default=3, help="trials per pair and method (resting pose, turn, planner)")
     p.add_argument("--method", default="both", help="transfer, baseline or both (default)")
     p.add_argument("--pose-noise", metavar="MM,DEG", help="offset the planner's cloud by a random pose error")
+    p.add_argument("--partial", action="store_true", help="the planner sees two simulated depth views, not the mesh")
     p.add_argument("--json", metavar="FILE", help="write every trial and the summary")
     p.add_argument("--quiet", action="store_true", help="no line per trial")
     p.set_defaults(func=cmd_evaluate)
@@ -438,6 +446,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--scale", type=float, default=1.0, help="mesh units to metres")
     p.add_argument("--seed", type=int, help="default: the scenario's seed")
     p.add_argument("--candidates", type=int, help="annealed candidates (default: the scenario's)")
+    p.add_argument("--partial", action="store_true", help="plan on two simulated depth views of the object")
     p.add_argument("--out", required=True, help="plan.json")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=cmd_plan)

@@ -113,8 +113,12 @@ def run_trial(
     method: str = "transfer",
     pose_noise: tuple[float, float] = (0.0, 0.0),
     meshcat=None,
+    partial: bool = False,
 ) -> Trial:
-    """One trial of a learned grasp on an object (bundled id, package:// URL or mesh file)."""
+    """One trial of a learned grasp on an object (bundled id, package:// URL or mesh file).
+
+    partial: the planner and the refinement's collision queries see only the cloud of two simulated
+    depth views (pipeline.sensing), never the true mesh; only the physics uses the true object."""
     from pipeline.demonstration import _pose_matrix, place_frames
     from pipeline.objects import load_object, object_cloud
     from pipeline.plan import hand_setup, object_pose, plan
@@ -130,7 +134,12 @@ def run_trial(
     t0 = time.perf_counter()
     if method == "transfer":
         X_seen = _pose_noise(rng, *pose_noise, _bbox_centre(model, X_WO)) @ X_WO
-        p, n = object_cloud(model, X_seen, rng, spacing=cfg.cloud_spacing)
+        if partial:
+            from pipeline.sensing import observe
+
+            p, n, _ = observe(model, X_seen, rng)
+        else:
+            p, n = object_cloud(model, X_seen, rng, spacing=cfg.cloud_spacing)
         result = plan(learned, p, n, scenario, rng)
         candidates = [(result.X_WH[c["representative"]], result.q[c["representative"]]) for c in result.clusters]
     elif method == "baseline":
@@ -142,7 +151,12 @@ def run_trial(
     else:
         raise UserError(f"method must be one of {', '.join(METHODS)}, not {method!r}")
     plan_s = time.perf_counter() - t0
-    workcell = Workcell(scenario, str(model.sdf_path), X_WO)
+    if partial and method == "transfer":
+        from pipeline.refine import cloud_obstacle_sdf
+
+        workcell = Workcell(scenario, cloud_obstacle_sdf(p), None)
+    else:
+        workcell = Workcell(scenario, str(model.sdf_path), X_WO)
     refined = refine(workcell, candidates, demo, kin, scenario.refine, rng)
     base = dict(
         object=object_id,
@@ -180,11 +194,14 @@ def check_objects(object_ids) -> dict:
     return {o: load_object(o) for o in object_ids}
 
 
-def run_trials(scenario, pairs, seeds: int, methods=("transfer",), pose_noise=(0.0, 0.0), out=None, progress=None):
+def run_trials(
+    scenario, pairs, seeds: int, methods=("transfer",), pose_noise=(0.0, 0.0), out=None, progress=None, partial=False
+):
     """Runs every (demonstration, object) pair over `seeds` seeds and `methods`; returns the Trials.
 
     pairs: [(demonstration name, [object, ...]), ...]. out: a folder for each transfer trial's
     Meshcat replay (None: none). progress: called with (done, total, trial) after each trial.
+    partial: the planner sees two depth views of each object (pipeline.sensing).
     """
     from pipeline.demonstration import load_demonstration
     from pipeline.files import write_text_atomically
@@ -206,7 +223,8 @@ def run_trials(scenario, pairs, seeds: int, methods=("transfer",), pose_noise=(0
         if meshcat is not None:
             meshcat.Delete()
         try:
-            t = run_trial(scenario, learned[d], demos[d], o, s, m, pose_noise, meshcat if m == "transfer" else None)
+            viewer = meshcat if m == "transfer" else None
+            t = run_trial(scenario, learned[d], demos[d], o, s, m, pose_noise, viewer, partial)
         except (UserError, ValueError, RuntimeError) as e:
             # A trial that raises is recorded as failed, with its error, and the run goes on.
             split = "training" if o == demos[d].object.id else "novel"

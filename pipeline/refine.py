@@ -147,7 +147,9 @@ class Workcell:
     design, so a second context filters their pairs out of the IK's distance constraint.
     """
 
-    def __init__(self, scenario, object_model: str, X_WO: np.ndarray):
+    def __init__(self, scenario, object_model: str, X_WO: np.ndarray | None):
+        """object_model: SDF file, URL or text of the object, at X_WO (4, 4); X_WO None for a static
+        model (an observed cloud's obstacle, pipeline.refine.cloud_obstacle_sdf)."""
         from pydrake.geometry import CollisionFilterDeclaration, GeometrySet
         from pydrake.multibody.plant import MultibodyPlantConfig
         from pydrake.systems.framework import DiagramBuilder
@@ -158,7 +160,7 @@ class Workcell:
         station = build_station(
             scenario,
             builder,
-            objects={"object": (object_model, RigidTransform(X_WO))},
+            objects={"object": (object_model, None if X_WO is None else RigidTransform(X_WO))},
             plant_config=MultibodyPlantConfig(time_step=0.0),
         )
         self.station = station
@@ -414,3 +416,21 @@ def refine(workcell, candidates, demo, kin, cfg: RefineConfig, rng: np.random.Ge
             return Refined(rank, plan, np.asarray(X_WH), rejected, time.perf_counter() - t0)
         rejected.append((rank, why))
     return Refined(None, None, None, rejected, time.perf_counter() - t0)
+
+
+def cloud_obstacle_sdf(points: np.ndarray, spacing: float = 0.005, radius: float = 0.003) -> str:
+    """Returns the SDF text of a static model standing for an observed cloud (m, 3) in world: a
+    sphere of `radius` (the margin) at one point per `spacing` voxel. The refinement's collision
+    queries on a partial model see only what the cameras saw."""
+    from pipeline.features import voxel_downsample
+
+    p, _ = voxel_downsample(np.asarray(points, float), np.zeros_like(points), spacing)
+    spheres = "".join(
+        f'<collision name="c{i}"><pose>{x:.5f} {y:.5f} {z:.5f} 0 0 0</pose>'
+        f"<geometry><sphere><radius>{radius}</radius></sphere></geometry></collision>"
+        for i, (x, y, z) in enumerate(p)
+    )
+    return (
+        '<?xml version="1.0"?><sdf version="1.9"><model name="observed"><static>true</static>'
+        f'<link name="observed">{spheres}</link></model></sdf>'
+    )

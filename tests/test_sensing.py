@@ -59,3 +59,16 @@ def test_too_few_points_is_a_clear_error():
     far = DepthCameraConfig(views=[[0.0, 0.0, 1.9]], max_depth=0.5)  # everything beyond the depth range
     with pytest.raises(UserError, match="see only"):
         observe(model, X_WO, np.random.default_rng(0), far)
+
+
+def test_transfer_on_two_depth_views_lifts_the_object():
+    """Planned and refined on what two depth cameras see of a tea cup (never its mesh): lifted by physics."""
+    from pipeline.demonstration import load_demonstration
+    from pipeline.evaluate import run_trial
+    from pipeline.learn import learn
+    from pipeline.scenario import load_scenario
+
+    scenario = load_scenario()
+    demo = load_demonstration("rim-water_glass")
+    t = run_trial(scenario, learn(demo, scenario), demo, "tea_cup_1", seed=0, partial=True)
+    assert t.success and t.lift_m >= 0.20, (t.failure_mode, t.rejections)
