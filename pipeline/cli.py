@@ -157,30 +157,48 @@ def cmd_plan(args) -> int:
         opt.initial_samples = max(opt.initial_samples, opt.initial_samples * args.candidates // opt.candidates)
         opt.candidates = args.candidates
     seed = scenario.seed if args.seed is None else args.seed
+    if bool(args.object) == bool(args.cloud):
+        raise UserError("plan needs --object OBJ or --cloud FILE (one of them)")
+    rng = np.random.default_rng(seed)
+    # The object (or the cloud) is checked before the model is learned, so bad input fails fast.
+    if args.cloud:
+        from pipeline.sensing import load_cloud
+
+        p, n = load_cloud(args.cloud)
+        X_WO = np.eye(4)
+    else:
+        obj = load_object(args.object, scale=args.scale)
+        X_WO = object_pose(obj, scenario.planning)
     if args.model:
         learned = load(Path(args.model))
     else:
         from pipeline.demonstration import load_demonstration
 
         learned = learn(load_demonstration(args.demo, args.hand), scenario)
-    obj = load_object(args.object, scale=args.scale)
     hand = load_hand(learned.hand_id)
-    rng = np.random.default_rng(seed)
-    X_WO = object_pose(obj, scenario.planning)
-    if args.partial:
+    if args.cloud:
+        pass
+    elif args.partial:
         from pipeline.sensing import observe
 
         p, n, _ = observe(obj, X_WO, rng)
     else:
         p, n = object_cloud(obj, X_WO, rng, spacing=scenario.planning.cloud_spacing)
     result = plan(learned, p, n, scenario, rng)
-    meta = {"object": args.object, "demo": learned.demo_name, "hand": hand.id, "seed": seed, "X_WO": X_WO.tolist()}
+    meta = {
+        "object": args.object or args.cloud,
+        "demo": learned.demo_name,
+        "hand": hand.id,
+        "seed": seed,
+        "X_WO": X_WO.tolist(),
+    }
     doc = to_json(result, hand, meta)
     write_text_atomically(Path(args.out), json.dumps(doc, indent=1) + "\n")
     if not args.quiet:
         t = result.timings
         print(
-            f"{learned.demo_name} on {args.object}: {len(result.scores)} candidates, {len(result.clusters)} clusters; "
+            f"{learned.demo_name} on {args.object or args.cloud}: {len(result.scores)} candidates, "
+            f"{len(result.clusters)} clusters; "
             f"features {t['features_s']:.2f} s, query {t['query_s']:.2f} s, optimise {t['optimise_s']:.2f} s, "
             f"cluster {t['cluster_s']:.2f} s"
         )
@@ -442,7 +460,8 @@ def build_parser() -> argparse.ArgumentParser:
     src.add_argument("--demo", help="learn from this demonstration first")
     src.add_argument("--model", help="a learned model folder (grasp-transfer learn)")
     p.add_argument("--hand", default="dlr_hit_2")
-    p.add_argument("--object", required=True, help="bundled id, package:// URL or mesh file")
+    p.add_argument("--object", help="bundled id, package:// URL or mesh file")
+    p.add_argument("--cloud", help="plan on a cloud file instead (.ply, .pcd, .npy; metres, world frame)")
     p.add_argument("--scale", type=float, default=1.0, help="mesh units to metres")
     p.add_argument("--seed", type=int, help="default: the scenario's seed")
     p.add_argument("--candidates", type=int, help="annealed candidates (default: the scenario's)")

@@ -151,3 +151,61 @@ def observe(model, X_WO: np.ndarray, rng: np.random.Generator, config: DepthCame
         raise UserError(f"the depth cameras see only {len(p)} points of the object")
     n = pca_normals(p, np.concatenate(seen_from), radius=cfg.normal_radius)
     return p, n, {"render_s": render_s, "points_per_view": counts, "cameras": cameras}
+
+
+CLOUD_SUFFIXES = (".npy", ".ply", ".pcd")
+
+
+def load_cloud(path, min_points: int = 100, table_z: float = 0.0, table_margin: float = 0.003):
+    """Returns (p_W (m, 3), n_W (m, 3)) of a user's cloud file in world, metres: .npy ((m, 3) points or
+    (m, 6) points and normals), .ply or .pcd (with or without normals). Points at the table top are
+    dropped; missing normals come from PCA, turned away from the cloud's centroid. UserError (one
+    line) for a missing or unreadable file, too few points, NaNs or a size that looks like millimetres."""
+    from pathlib import Path
+
+    from pipeline.features import pca_normals
+
+    path = Path(path)
+    if not path.is_file():
+        raise UserError(f"cloud file not found: {path}")
+    if path.suffix.lower() not in CLOUD_SUFFIXES:
+        raise UserError(f"cloud {path}: unsupported format (use {', '.join(CLOUD_SUFFIXES)})")
+    try:
+        if path.suffix.lower() == ".npy":
+            data = np.load(path, allow_pickle=False)
+            data = np.asarray(data, float)
+            if data.ndim != 2 or data.shape[1] not in (3, 6):
+                raise UserError(f"cloud {path}: expected an (m, 3) or (m, 6) array, got {data.shape}")
+            p, n = data[:, :3], (data[:, 3:] if data.shape[1] == 6 else None)
+        else:
+            import open3d as o3d
+
+            pc = o3d.io.read_point_cloud(str(path))
+            p = np.asarray(pc.points, float)
+            n = np.asarray(pc.normals, float) if pc.has_normals() else None
+    except UserError:
+        raise
+    except Exception as e:
+        raise UserError(
+            f"cloud {path}: cannot read it ({str(e).splitlines()[0] if str(e) else type(e).__name__})"
+        ) from None
+    if len(p) < min_points:
+        raise UserError(f"cloud {path}: {len(p)} points, at least {min_points} needed")
+    if not np.all(np.isfinite(p)) or (n is not None and not np.all(np.isfinite(n))):
+        raise UserError(f"cloud {path}: contains NaN or infinite values")
+    extent = float(np.max(np.ptp(p, axis=0)))
+    if extent > 2.0:
+        raise UserError(
+            f"cloud {path}: {extent:.0f} units across; it looks like millimetres (the cloud must be in metres)"
+        )
+    keep = p[:, 2] > table_z + table_margin
+    p = p[keep]
+    n = None if n is None else n[keep]
+    if len(p) < min_points:
+        raise UserError(f"cloud {path}: {len(p)} points above the table, at least {min_points} needed")
+    if n is None:
+        centre = p.mean(axis=0)
+        n = pca_normals(p, 2 * p - centre)  # viewpoints beyond each point, away from the centroid
+    else:
+        n = n / np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-12)
+    return p, n

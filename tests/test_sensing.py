@@ -72,3 +72,55 @@ def test_transfer_on_two_depth_views_lifts_the_object():
     demo = load_demonstration("rim-water_glass")
     t = run_trial(scenario, learn(demo, scenario), demo, "tea_cup_1", seed=0, partial=True)
     assert t.success and t.lift_m >= 0.20, (t.failure_mode, t.rejections)
+
+
+SMALL = "{planning: {optimise: {candidates: 40, initial_samples: 400, steps: 20}, query: {n_kernels: 1000}}}"
+
+
+def _plan_cli(tmp_path, cloud):
+    import subprocess
+    import sys
+
+    out = tmp_path / "plan.json"
+    r = subprocess.run(
+        [sys.executable, "-m", "pipeline.cli", "plan", "--demo", "rim-water_glass", "--cloud", str(cloud),
+         "--scenario-text", SMALL, "--out", str(out), "--quiet"],
+        capture_output=True, text=True, timeout=600,
+    )  # fmt: skip
+    return r, out
+
+
+@pytest.mark.parametrize(
+    ("make", "needle"),
+    [
+        (lambda p: p[:50], "at least 100 needed"),
+        (lambda p: np.where(np.arange(len(p))[:, None] == 7, np.nan, p), "NaN"),
+        (lambda p: 1000.0 * p, "millimetres"),
+        (lambda p: p[:, :2], "(m, 3) or (m, 6)"),
+    ],
+)
+def test_bad_cloud_files_are_one_line_errors(tmp_path, box_view, make, needle):
+    _, _, p, _, _ = box_view
+    path = tmp_path / "cloud.npy"
+    np.save(path, make(p))
+    r, out = _plan_cli(tmp_path, path)
+    assert r.returncode == 2 and needle in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert not out.exists()
+    r, out = _plan_cli(tmp_path, tmp_path / "missing.ply")
+    assert r.returncode == 2 and "not found" in r.stderr and not out.exists()
+
+
+def test_a_users_cloud_file_is_planned_on(tmp_path, box_view):
+    """The same path a real sensor's data takes: a .ply (points only, normals estimated) to plan.json."""
+    import json
+
+    import open3d as o3d
+
+    _, _, p, _, _ = box_view
+    path = tmp_path / "scan.ply"
+    pc = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(p))
+    o3d.io.write_point_cloud(str(path), pc)
+    r, out = _plan_cli(tmp_path, path)
+    assert r.returncode == 0, r.stderr
+    doc = json.loads(out.read_text())
+    assert doc["clusters"] and doc["object"] == str(path)
