@@ -174,7 +174,7 @@ def cmd_plan(args) -> int:
     else:
         from pipeline.demonstration import load_demonstration
 
-        learned = learn(load_demonstration(args.demo, args.hand), scenario)
+        learned = learn(load_demonstration(args.demo, args.hand), scenario, partial=args.train_partial)
     hand = load_hand(learned.hand_id)
     if args.cloud:
         pass
@@ -378,8 +378,9 @@ def cmd_evaluate(args) -> int:
     logging.getLogger("drake").setLevel(logging.WARNING)
     t0 = time.perf_counter()
     trials = run_trials(
-        scenario, pairs, args.seeds, methods, noise, progress=_print_progress(args.quiet), partial=args.partial
-    )
+        scenario, pairs, args.seeds, methods, noise, progress=_print_progress(args.quiet),
+        partial=args.partial or args.train_partial, train_partial=args.train_partial,
+    )  # fmt: skip
     if args.json:
         _write_trials(Path(args.json), trials)
     print(tables(trials))
@@ -424,6 +425,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--method", default="both", help="transfer, baseline or both (default)")
     p.add_argument("--pose-noise", metavar="MM,DEG", help="offset the planner's cloud by a random pose error")
     p.add_argument("--partial", action="store_true", help="the planner sees two simulated depth views, not the mesh")
+    p.add_argument("--train-partial", action="store_true", help="learn from two depth views too (implies --partial)")
     p.add_argument("--json", metavar="FILE", help="write every trial and the summary")
     p.add_argument("--quiet", action="store_true", help="no line per trial")
     p.set_defaults(func=cmd_evaluate)
@@ -466,6 +468,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, help="default: the scenario's seed")
     p.add_argument("--candidates", type=int, help="annealed candidates (default: the scenario's)")
     p.add_argument("--partial", action="store_true", help="plan on two simulated depth views of the object")
+    p.add_argument("--train-partial", action="store_true", help="learn from two depth views of the demonstration")
     p.add_argument("--out", required=True, help="plan.json")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=cmd_plan)

@@ -195,13 +195,22 @@ def check_objects(object_ids) -> dict:
 
 
 def run_trials(
-    scenario, pairs, seeds: int, methods=("transfer",), pose_noise=(0.0, 0.0), out=None, progress=None, partial=False
+    scenario,
+    pairs,
+    seeds: int,
+    methods=("transfer",),
+    pose_noise=(0.0, 0.0),
+    out=None,
+    progress=None,
+    partial=False,
+    train_partial=False,
 ):
     """Runs every (demonstration, object) pair over `seeds` seeds and `methods`; returns the Trials.
 
     pairs: [(demonstration name, [object, ...]), ...]. out: a folder for each transfer trial's
     Meshcat replay (None: none). progress: called with (done, total, trial) after each trial.
-    partial: the planner sees two depth views of each object (pipeline.sensing).
+    partial: the planner sees two depth views of each object (pipeline.sensing); train_partial: the
+    models are learned from two depth views of the demonstration's object too.
     """
     from pipeline.demonstration import load_demonstration
     from pipeline.files import write_text_atomically
@@ -219,7 +228,7 @@ def run_trials(
         meshcat = start_meshcat()
     for k, (d, o, s, m) in enumerate(jobs):
         if d not in learned:
-            learned[d] = learn(demos[d], scenario)
+            learned[d] = learn(demos[d], scenario, partial=train_partial)
         if meshcat is not None:
             meshcat.Delete()
         try:

@@ -41,12 +41,13 @@ class LearnedModel:
         return {name: m.density_.n_kernels for name, m in self.contact_models.items()}
 
 
-def learn(demo, scenario) -> LearnedModel:
+def learn(demo, scenario, partial: bool = False) -> LearnedModel:
     """Returns the LearnedModel of a demonstration (pipeline.demonstration.Demonstration).
 
     The object's full model is sampled into a dense cloud at its demonstrated pose (without the face
     on the table), its features computed, and each link's contact model built from the hand's pose
-    at h_g. Raises UserError when the hand touches nothing.
+    at h_g. partial: learn from what two simulated depth views see of it instead (pipeline.sensing;
+    the paper's experiment 3). Raises UserError when the hand touches nothing.
     """
     from pipeline.demonstration import _pose_matrix, place_frames
     from pipeline.features import compute_features
@@ -66,7 +67,12 @@ def learn(demo, scenario) -> LearnedModel:
     if demo.point("h_g").X_WO is not None:
         X_WO = _pose_matrix(demo.point("h_g").X_WO)
     rng = np.random.default_rng(scenario.seed)
-    p, n = object_cloud(model, X_WO, rng, spacing=cfg.cloud_spacing)
+    if partial:
+        from pipeline.sensing import observe
+
+        p, n, _ = observe(model, X_WO, rng)
+    else:
+        p, n = object_cloud(model, X_WO, rng, spacing=cfg.cloud_spacing)
     features = compute_features(p, n, cfg.features)
     t_features = time.perf_counter() - t0
 
@@ -91,6 +97,7 @@ def learn(demo, scenario) -> LearnedModel:
         "grasp_type": demo.grasp_type,
         "object": demo.object.id,
         "features": len(features),
+        "partial": bool(partial),
         "learning": _as_plain(cfg),
         "learn_s": round(time.perf_counter() - t0, 3),
         "features_s": round(t_features, 3),
