@@ -24,16 +24,18 @@ def box_view():
 
 
 def test_two_view_cloud_lies_on_the_box_and_covers_the_faces_the_cameras_see(box_view):
-    import trimesh
-
     model, X_WO, p, n, info = box_view
     mesh = model.mesh.copy()
     mesh.apply_transform(X_WO)
-    _, d, _ = trimesh.proximity.closest_point(mesh, p[::5])
+    lo, hi = mesh.bounds  # the box rests axis-aligned, so its mesh is its bounding box
+    assert np.allclose(np.sort(hi - lo), [0.05, 0.10, 0.15], atol=1e-6)
+    # Distance to the box's surface: outside, to the box; inside, to the nearest face.
+    outside = np.linalg.norm(np.maximum(np.maximum(lo - p, p - hi), 0.0), axis=1)
+    inside = np.minimum(p - lo, hi - p).min(axis=1)
+    d = np.where(outside > 0, outside, np.abs(inside))
     # The stated noise at about 0.6 m is 1.2-1.3 mm (sigma): within 3 mm of the surface, all of it.
     assert np.median(d) < 0.001 and d.max() < 0.004
     assert len(info["points_per_view"]) == 2 and min(info["points_per_view"]) > 1000
-    lo, hi = mesh.bounds
 
     # The cameras stand at -x, one at -y and one at +y, above: they see the top, the -x face and both
     # y faces, not the +x face behind the box (nor the bottom on the table).
