@@ -10,7 +10,6 @@ import time
 
 import numpy as np
 from pydrake.math import RigidTransform
-from pydrake.multibody.plant import MultibodyPlantConfig
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.primitives import TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
@@ -18,7 +17,6 @@ from pydrake.trajectories import PiecewisePolynomial
 from pipeline.errors import UserError
 from pipeline.hand import load_hand
 from pipeline.objects import cylinder_sdf
-from pipeline.refine import ArmIK
 from pipeline.scenario import Scenario
 from pipeline.scene import actuated_order, build_station, pose_to_transform
 
@@ -122,19 +120,20 @@ def execute_grasp(
     The arm follows inverse-kinematics solutions of the motion's wrist poses (and of the grasp pose
     raised by lift_m), splined in joint space. Raises UnreachableError when a pose has no solution.
     """
-    ik_station = build_station(scenario, plant_config=MultibodyPlantConfig(time_step=0.0))
-    ik = ArmIK(ik_station)
-    home = np.asarray(ik_station.arm.home)
-    X_pre, X_grasp = RigidTransform(motion.X_WH_pre), RigidTransform(motion.X_WH)
-    q_grasp = ik.solve(X_grasp, motion.q_open, home)
+    from pipeline.refine import Workcell
+
+    workcell = Workcell(scenario, object_model, X_WO)
+    home = np.asarray(workcell.station.arm.home, float)
+    q_grasp = workcell.solve_ik(motion.X_WH, motion.q_open, home, None)
     if q_grasp is None:
         raise UnreachableError("grasp")
-    q_pre = ik.solve(X_pre, motion.q_open, q_grasp)
+    q_pre = workcell.solve_ik(motion.X_WH_pre, motion.q_open, q_grasp, None)
     if q_pre is None:
         raise UnreachableError("pre-grasp")
     # The lift keeps the wrist's orientation and raises its position.
-    X_lift = RigidTransform(X_grasp.rotation(), X_grasp.translation() + [0, 0, motion.lift_m])
-    q_lift = ik.solve(X_lift, motion.q_closed, q_grasp)
+    X_lift = np.array(motion.X_WH, float)
+    X_lift[2, 3] += motion.lift_m
+    q_lift = workcell.solve_ik(X_lift, motion.q_closed, q_grasp, None)
     if q_lift is None:
         raise UnreachableError("lift")
 
