@@ -350,21 +350,23 @@ def cmd_demo(args) -> int:
 
 
 def cmd_evaluate(args) -> int:
-    from pipeline.evaluate import EXPERIMENT1, METHODS, run_trials, tables
+    from pipeline.evaluate import METHODS, PROTOCOLS, run_trials, tables
     from pipeline.hand import load_hand
 
     scenario = _scenario(args)
     load_hand(scenario.hand)
+    partial, train_partial = args.partial or args.train_partial, args.train_partial
     if args.protocol:
-        if args.protocol != "experiment1":
-            raise UserError(f"unknown protocol {args.protocol!r} (known: experiment1)")
-        pairs = [(d, [load_demo_object(d), *objects]) for d, objects in EXPERIMENT1]
-        methods = ("transfer", "baseline") if args.method == "both" else (args.method,)
+        if args.protocol not in PROTOCOLS:
+            raise UserError(f"unknown protocol {args.protocol!r} (known: {', '.join(PROTOCOLS)})")
+        protocol = PROTOCOLS[args.protocol]
+        pairs = [(d, [load_demo_object(d), *objects]) for d, objects in protocol.pairs]
+        partial, train_partial = partial or protocol.partial, train_partial or protocol.train_partial
     else:
         if not args.demo or not args.object:
-            raise UserError("evaluate needs --demo and --object, or --protocol experiment1")
+            raise UserError("evaluate needs --demo and --object, or --protocol " + "|".join(PROTOCOLS))
         pairs = [(args.demo, args.object)]
-        methods = ("transfer", "baseline") if args.method == "both" else (args.method,)
+    methods = ("transfer", "baseline") if args.method == "both" else (args.method,)
     for m in methods:
         if m not in METHODS:
             raise UserError(f"--method must be one of {', '.join(METHODS)} or both")
@@ -379,7 +381,7 @@ def cmd_evaluate(args) -> int:
     t0 = time.perf_counter()
     trials = run_trials(
         scenario, pairs, args.seeds, methods, noise, progress=_print_progress(args.quiet),
-        partial=args.partial or args.train_partial, train_partial=args.train_partial,
+        partial=partial, train_partial=train_partial,
     )  # fmt: skip
     if args.json:
         _write_trials(Path(args.json), trials)
@@ -396,6 +398,8 @@ def load_demo_object(demo_name: str) -> str:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from pipeline.evaluate import PROTOCOLS
+
     parser = argparse.ArgumentParser(
         prog="grasp-transfer",
         description="Learn a dexterous grasp from one demonstration and transfer it to novel objects (Drake).",
@@ -420,7 +424,12 @@ def build_parser() -> argparse.ArgumentParser:
     _add_scenario_args(p)
     p.add_argument("--demo", help="demonstration name (or grasp type, or file)")
     p.add_argument("--object", nargs="+", help="objects: bundled ids, package:// URLs or mesh files")
-    p.add_argument("--protocol", help="experiment1: the protocol's experiment 1 pairs (Tables I and II)")
+    p.add_argument(
+        "--protocol",
+        choices=sorted(PROTOCOLS),
+        help="the protocol's pairs: experiment1 full models; experiment2 tested on two depth views; "
+        "experiment3 learned and tested on two depth views",
+    )
     p.add_argument("--seeds", type=int, default=3, help="trials per pair and method (resting pose, turn, planner)")
     p.add_argument("--method", default="both", help="transfer, baseline or both (default)")
     p.add_argument("--pose-noise", metavar="MM,DEG", help="offset the planner's cloud by a random pose error")

@@ -30,6 +30,31 @@ EXPERIMENT1 = [
     ("rim-water_glass", ["tea_cup_1", "tea_cup_2"]),
     ("rim-mug_2", ["tea_cup_1", "tea_cup_2"]),
 ]
+# Experiment 2: learned on the full model, transferred to objects seen from two depth views (Fig. 12).
+EXPERIMENT2 = [
+    ("power-coke_bottle", ["spray_tin"]),
+    ("pinch-dumpling_box", ["moisturiser", "antiperspirant"]),
+]
+# Experiment 3: learned from two depth views of the stapler and transferred to objects seen the same
+# way (Fig. 13; the paper's text calls this grasp a rim grasp, its figure a pinch).
+EXPERIMENT3 = [
+    ("pinch-stapler", ["wooden_bowl", "cutlery_holder"]),
+]
+
+
+@dataclasses.dataclass(frozen=True)
+class Protocol:
+    pairs: list
+    # The test objects seen from two depth views (partial) and the demonstration's too (train_partial).
+    partial: bool = False
+    train_partial: bool = False
+
+
+PROTOCOLS = {
+    "experiment1": Protocol(EXPERIMENT1),
+    "experiment2": Protocol(EXPERIMENT2, partial=True),
+    "experiment3": Protocol(EXPERIMENT3, partial=True, train_partial=True),
+}
 
 
 @dataclasses.dataclass
@@ -128,7 +153,9 @@ def run_trial(
     model = load_object(object_id)
     rest, yaw, rng = _placement(model, seed)
     cfg = scenario.planning
-    X_WO = object_pose(model, dataclasses.replace(cfg, object_rest_pose=rest, object_yaw_deg=yaw))
+    # The object stands where the demonstration's stood (within the arm's reach for that grasp type).
+    placed = dataclasses.replace(cfg, object_xy=list(demo.object.xy), object_rest_pose=rest, object_yaw_deg=yaw)
+    X_WO = object_pose(model, placed)
     split = "training" if model.id == demo.object.id else "novel"
     kin, _ = hand_setup(learned.hand_id)
     t0 = time.perf_counter()

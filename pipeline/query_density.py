@@ -47,8 +47,6 @@ class QueryConfig:
     sample_within_kernel: bool = False
     # Model kernels farther than this many curvature bandwidths from the feature are not chosen.
     curvature_cutoff: float = 5.0
-    # Features whose curvature matches no model kernel are drawn again, at most this many times.
-    max_tries: int = 100
     # Weight each kernel by how well the link's demonstrated contact patch fits the object there.
     surface_agreement: bool = True
     # Patch points checked per kernel; an object point within this radius (m) whose normal is
@@ -101,34 +99,34 @@ def build_query_density(contact_model, features: SurfaceFeatures, rng: np.random
         tree = cKDTree(features.p)
     d = contact_model.density_
     r_model, log_w_model, sigma_r = d.r_, d.log_w_, d.sigma_r_
-    chosen_feature = np.empty(0, int)
-    chosen_model = np.empty(0, int)
-    log_weight = np.empty(0)
-    tries = 0
-    while len(chosen_feature) < cfg.n_kernels and tries < cfg.max_tries:
-        tries += 1
-        need = cfg.n_kernels - len(chosen_feature)
-        f = rng.integers(0, len(features), need)
-        # Curvature match of every candidate feature against every model kernel: (need, J).
+
+    def match(f):
+        """(len(f), J) log curvature match of features f against every model kernel, -inf beyond the cut-off."""
         z = (features.r[f, None, :] - r_model[None, :, :]) / sigma_r
         d2 = np.sum(z * z, axis=2)
         logk = log_w_model[None, :] - 0.5 * d2
         logk[d2 > cfg.curvature_cutoff**2] = -np.inf
-        peak = logk.max(axis=1)
-        ok = np.isfinite(peak)
-        if not ok.any():
-            continue
-        f, logk, peak = f[ok], logk[ok], peak[ok]
-        p = np.exp(logk - peak[:, None])
-        total = p.sum(axis=1)
-        cdf = np.cumsum(p, axis=1) / total[:, None]
-        j = (cdf < rng.random(len(f))[:, None]).sum(axis=1)
-        chosen_feature = np.r_[chosen_feature, f]
-        chosen_model = np.r_[chosen_model, np.minimum(j, len(r_model) - 1)]
-        # M_i(r_l) up to the Gaussian's constant, which normalisation removes.
-        log_weight = np.r_[log_weight, peak + np.log(total)]
-    if len(chosen_feature) == 0:
+        return logk
+
+    # Step 1 draws a feature uniformly and step 2 needs a model kernel within the curvature cut-off:
+    # drawing uniformly among the features that have one is the same distribution as drawing again
+    # until one does, without the retries that cost most of the time where few features match
+    # (a box's contact models on a cylinder).
+    matches = np.zeros(len(features), bool)
+    for lo in range(0, len(features), 2048):
+        matches[lo : lo + 2048] = np.isfinite(match(np.arange(lo, min(lo + 2048, len(features)))).max(axis=1))
+    candidates = np.flatnonzero(matches)
+    if len(candidates) == 0:
         raise ValueError(f"link {contact_model.link}: no surface feature matches its contact model")
+    chosen_feature = candidates[rng.integers(0, len(candidates), cfg.n_kernels)]
+    logk = match(chosen_feature)
+    peak = logk.max(axis=1)
+    p = np.exp(logk - peak[:, None])
+    total = p.sum(axis=1)
+    cdf = np.cumsum(p, axis=1) / total[:, None]
+    chosen_model = np.minimum((cdf < rng.random(len(chosen_feature))[:, None]).sum(axis=1), len(r_model) - 1)
+    # M_i(r_l) up to the Gaussian's constant, which normalisation removes.
+    log_weight = peak + np.log(total)
     n = len(chosen_feature)
     if cfg.sample_within_kernel:
         p_u, q_u, _ = _draw(d, chosen_model, rng)
@@ -152,7 +150,7 @@ def build_query_density(contact_model, features: SurfaceFeatures, rng: np.random
         orientation_cutoff=cfg.orientation_cutoff,
     )
     density.fit(p_W, q_W, weights=weights)
-    return density, {"kernels": n, "tries": tries}
+    return density, {"kernels": n, "matching_features": len(candidates)}
 
 
 def _draw(d: PoseDensity, k: np.ndarray, rng):

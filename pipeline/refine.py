@@ -354,10 +354,15 @@ def refine(workcell, candidates, demo, kin, cfg: RefineConfig, rng: np.random.Ge
     return Refined(None, None, None, rejected, time.perf_counter() - t0)
 
 
-def cloud_obstacle_sdf(points: np.ndarray, spacing: float = 0.005, radius: float = 0.003) -> str:
+def cloud_obstacle_sdf(points: np.ndarray, spacing: float = 0.01, radius: float = 0.003) -> str:
     """Returns the SDF text of a static model standing for an observed cloud (m, 3) in world: a
     sphere of `radius` (the margin) at one point per `spacing` voxel. The refinement's collision
-    queries on a partial model see only what the cameras saw."""
+    queries on a partial model see only what the cameras saw.
+
+    The spacing is a trade: the finger capsules (radius 8.5 mm and up) sink at most about 2.5 mm
+    between spheres 10 mm apart, and the refinement's time grows faster than the sphere count
+    (measured: a bottle's two views, 1767 spheres at 5 mm, 491 s for 8 candidates; 482 at 10 mm, 10 s,
+    the same decisions)."""
     from pipeline.features import voxel_downsample
 
     p, _ = voxel_downsample(np.asarray(points, float), np.zeros_like(points), spacing)
