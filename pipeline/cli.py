@@ -322,6 +322,42 @@ def _write_trials(path: Path, trials) -> None:
     write_text_atomically(path, json.dumps(doc, indent=1) + "\n")
 
 
+def cmd_inspect(args) -> int:
+    from pipeline.demonstration import load_demonstration
+    from pipeline.evaluate import check_objects
+    from pipeline.files import write_text_atomically
+    from pipeline.visualise import inspect, serve_inspection, start_meshcat
+
+    scenario = _scenario(args)
+    demo = load_demonstration(args.demo, args.hand)
+    check_objects([args.object])
+    logging.getLogger("drake").setLevel(logging.WARNING)
+    meshcat = start_meshcat(args.port)
+    if not args.quiet and not args.html:
+        print(f"Meshcat at {meshcat.web_url()} (the scene fills in as each stage finishes)", flush=True)
+    seed = scenario.seed if args.seed is None else args.seed
+    result = inspect(
+        meshcat, demo, args.object, scenario, seed=seed, partial=args.partial, train_partial=args.train_partial,
+        top=args.top,
+    )  # fmt: skip
+    t = result.trial
+    if not args.quiet:
+        verdict = "LIFTED" if t.success else f"FAILED ({t.failure_mode})"
+        print(
+            f"{demo.name} -> {args.object}: {verdict}, lift {t.lift_m:.3f} m; {result.clusters} clusters drawn; "
+            f"the animation: the execution {result.replay_s:.1f} s, then one cluster per {result.step_s:.1f} s"
+        )
+    if args.html:
+        write_text_atomically(Path(args.html), meshcat.StaticHtml())
+        if not args.quiet:
+            print(f"wrote {args.html}")
+        return 0
+    if not args.quiet:
+        print("layers: the scene tree's inspect/ folder; the slider steps through the clusters; Ctrl-C ends")
+    serve_inspection(meshcat, result, duration_s=args.duration)
+    return 0
+
+
 def cmd_demo(args) -> int:
     from pipeline.evaluate import run_trials, tables
     from pipeline.hand import load_hand
@@ -481,6 +517,21 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, help="plan.json")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=cmd_plan)
+
+    p = sub.add_parser("inspect", help="draw every stage of one transfer in Meshcat (live, or a standalone page)")
+    _add_scenario_args(p)
+    p.add_argument("--demo", required=True, help="demonstration name or file")
+    p.add_argument("--hand", default="dlr_hit_2")
+    p.add_argument("--object", required=True, help="bundled id, package:// URL or mesh file")
+    p.add_argument("--seed", type=int, help="the trial's seed (resting pose, turn, planner); default: the scenario's")
+    p.add_argument("--partial", action="store_true", help="plan on two simulated depth views of the object")
+    p.add_argument("--train-partial", action="store_true", help="learn from two depth views of the demonstration")
+    p.add_argument("--top", type=int, default=10, help="ranked clusters to draw")
+    p.add_argument("--html", help="write a standalone page (no server needed) and exit")
+    p.add_argument("--port", type=int, help="Meshcat port (localhost only)")
+    p.add_argument("--duration", type=float, help="serve this many seconds (default: until Ctrl-C)")
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(func=cmd_inspect)
 
     p = sub.add_parser("object", help="prepare one object (bundled id, package:// URL or mesh file) and describe it")
     p.add_argument("object", help="bundled id, package:// URL, or mesh file (.obj .stl .ply .gltf .glb)")

@@ -144,6 +144,15 @@ def run_trial(
 
     partial: the planner and the refinement's collision queries see only the cloud of two simulated
     depth views (pipeline.sensing), never the true mesh; only the physics uses the true object."""
+    return run_trial_detailed(scenario, learned, demo, object_id, seed, method, pose_noise, meshcat, partial)[0]
+
+
+def run_trial_detailed(
+    scenario, learned, demo, object_id, seed, method="transfer", pose_noise=(0.0, 0.0), meshcat=None, partial=False
+) -> tuple[Trial, dict]:
+    """run_trial, and what its stages made: {"X_WO", "points", "normals" (the cloud the planner saw;
+    None for the baseline), "plan" (PlanResult or None), "refined" (Refined), "execution_s" (the
+    simulated plan's length, 0 when nothing was executed)}."""
     from pipeline.demonstration import _pose_matrix, place_frames
     from pipeline.objects import load_object, object_cloud
     from pipeline.plan import hand_setup, object_pose, plan
@@ -159,6 +168,7 @@ def run_trial(
     split = "training" if model.id == demo.object.id else "novel"
     kin, _ = hand_setup(learned.hand_id)
     t0 = time.perf_counter()
+    p = n = result = None
     if method == "transfer":
         X_seen = _pose_noise(rng, *pose_noise, _bbox_centre(model, X_WO)) @ X_WO
         if partial:
@@ -198,11 +208,13 @@ def run_trial(
         candidates_rejected=len(refined.rejected),
         rejections={r: sum(1 for _, x in refined.rejected if x == r) for r in sorted({x for _, x in refined.rejected})},
     )
+    detail = {"X_WO": X_WO, "points": p, "normals": n, "plan": result, "refined": refined, "execution_s": 0.0}
     if refined.plan is None:
-        return Trial(success=False, failure_mode=refined.failure_mode, lift_m=0.0, sim_s=0.0, **base)
+        return Trial(success=False, failure_mode=refined.failure_mode, lift_m=0.0, sim_s=0.0, **base), detail
     execution = execute_plan(scenario, str(model.sdf_path), X_WO, refined.plan, meshcat=meshcat)
+    detail["execution_s"] = refined.plan.duration
     r = execution.result
-    return Trial(
+    trial = Trial(
         success=r.success,
         failure_mode=r.failure_mode,
         lift_m=r.lift_m,
@@ -211,6 +223,7 @@ def run_trial(
         html=r.html,
         **base,
     )
+    return trial, detail
 
 
 def check_objects(object_ids) -> dict:

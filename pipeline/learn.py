@@ -41,26 +41,13 @@ class LearnedModel:
         return {name: m.density_.n_kernels for name, m in self.contact_models.items()}
 
 
-def learn(demo, scenario, partial: bool = False) -> LearnedModel:
-    """Returns the LearnedModel of a demonstration (pipeline.demonstration.Demonstration).
-
-    The object's full model is sampled into a dense cloud at its demonstrated pose (without the face
-    on the table), its features computed, and each link's contact model built from the hand's pose
-    at h_g. partial: learn from what two simulated depth views see of it instead (pipeline.sensing;
-    the paper's experiment 3). Raises UserError when the hand touches nothing.
-    """
+def demonstration_cloud(demo, scenario, partial: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """Returns (points, normals) (m, 3) in world of the demonstration's object where it was at contact
+    (h_g): a dense cloud of its full model, or what two simulated depth views see (partial). Seeded
+    by the scenario, so learning and inspection see the same cloud."""
     from pipeline.demonstration import _pose_matrix, place_frames
-    from pipeline.features import compute_features
-    from pipeline.hand import load_hand
-    from pipeline.kinematics import HandKinematics, make_hand_geometry_plant
-    from pipeline.link_surface import LinkSurfaces
     from pipeline.objects import load_object, object_cloud
 
-    t0 = time.perf_counter()
-    cfg = scenario.learning
-    hand = load_hand(demo.hand)
-    if demo.hand != hand.id:
-        raise UserError(f"demonstration {demo.name} is for hand {demo.hand}")
     model = load_object(demo.object.id)
     _, X_WO = place_frames(demo, model)
     # The hand's contacts are relative to the object where it was at contact (h_g).
@@ -71,8 +58,30 @@ def learn(demo, scenario, partial: bool = False) -> LearnedModel:
         from pipeline.sensing import observe
 
         p, n, _ = observe(model, X_WO, rng)
-    else:
-        p, n = object_cloud(model, X_WO, rng, spacing=cfg.cloud_spacing)
+        return p, n
+    return object_cloud(model, X_WO, rng, spacing=scenario.learning.cloud_spacing)
+
+
+def learn(demo, scenario, partial: bool = False) -> LearnedModel:
+    """Returns the LearnedModel of a demonstration (pipeline.demonstration.Demonstration).
+
+    The object's full model is sampled into a dense cloud at its demonstrated pose (without the face
+    on the table), its features computed, and each link's contact model built from the hand's pose
+    at h_g. partial: learn from what two simulated depth views see of it instead (pipeline.sensing;
+    the paper's experiment 3). Raises UserError when the hand touches nothing.
+    """
+    from pipeline.demonstration import _pose_matrix
+    from pipeline.features import compute_features
+    from pipeline.hand import load_hand
+    from pipeline.kinematics import HandKinematics, make_hand_geometry_plant
+    from pipeline.link_surface import LinkSurfaces
+
+    t0 = time.perf_counter()
+    cfg = scenario.learning
+    hand = load_hand(demo.hand)
+    if demo.hand != hand.id:
+        raise UserError(f"demonstration {demo.name} is for hand {demo.hand}")
+    p, n = demonstration_cloud(demo, scenario, partial)
     features = compute_features(p, n, cfg.features)
     t_features = time.perf_counter() - t0
 

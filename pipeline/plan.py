@@ -41,6 +41,9 @@ class PlanResult:
     links: list
     clusters: list
     timings: dict
+    # What the search ran on: the object's SurfaceFeatures and {link: query PoseDensity}.
+    features: object = None
+    query: dict | None = None
 
 
 @functools.lru_cache(maxsize=4)
@@ -85,7 +88,7 @@ def plan(learned, points: np.ndarray, normals: np.ndarray, scenario, rng: np.ran
     t0 = time.perf_counter()
     clusters = cluster(X, q, s)
     t["cluster_s"] = time.perf_counter() - t0
-    return PlanResult(X, q, s, per_link, problem.links, clusters, t)
+    return PlanResult(X, q, s, per_link, problem.links, clusters, t, features, query)
 
 
 PLAN_SCHEMA = "grasp-transfer/plan/1"
