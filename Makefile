@@ -10,7 +10,9 @@ setup:
 demo: setup
 	$(BIN)/grasp-transfer demo --out results
 
-test: setup
+# The browser test screenshots Meshcat pages with Debian's chromium, installed here when root.
+test:
+	@VENV=$(VENV) OPTIONAL_APT=chromium bash scripts/setup.sh
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
 	$(BIN)/python -m pytest

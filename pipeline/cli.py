@@ -184,7 +184,9 @@ def cmd_plan(args) -> int:
         p, n, _ = observe(obj, X_WO, rng)
     else:
         p, n = object_cloud(obj, X_WO, rng, spacing=scenario.planning.cloud_spacing)
-    result = plan(learned, p, n, scenario, rng)
+    from pipeline.progress import bar
+
+    result = plan(learned, p, n, scenario, rng, progress=bar(args.quiet))
     meta = {
         "object": args.object or args.cloud,
         "demo": learned.demo_name,
@@ -299,13 +301,19 @@ DEMO_PAIRS = [
 
 
 def _print_progress(quiet: bool):
+    """A line per finished trial: done/total, its outcome, the failures so far and the throughput."""
+    failed, t0 = [0], time.perf_counter()
+
     def report(done, total, t):
+        failed[0] += not t.success
         if quiet:
             return
         verdict = "LIFTED" if t.success else f"FAILED ({t.failure_mode})"
+        rate = done / max(time.perf_counter() - t0, 1e-9) * 60
         print(
             f"[{done:>3}/{total}] {t.demo} -> {t.object} ({t.split}, {t.method}, seed {t.seed}): {verdict}, "
-            f"lift {t.lift_m:.3f} m; plan {t.plan_s:.1f} s, refine {t.refine_s:.1f} s, simulate {t.sim_s:.1f} s",
+            f"lift {t.lift_m:.3f} m; plan {t.plan_s:.1f} s, refine {t.refine_s:.1f} s, simulate {t.sim_s:.1f} s"
+            f" | {failed[0]} failed, {rate:.1f} trials/min",
             flush=True,
         )
 
@@ -336,9 +344,11 @@ def cmd_inspect(args) -> int:
     if not args.quiet and not args.html:
         print(f"Meshcat at {meshcat.web_url()} (the scene fills in as each stage finishes)", flush=True)
     seed = scenario.seed if args.seed is None else args.seed
+    from pipeline.progress import bar
+
     result = inspect(
         meshcat, demo, args.object, scenario, seed=seed, partial=args.partial, train_partial=args.train_partial,
-        top=args.top,
+        top=args.top, progress=bar(args.quiet),
     )  # fmt: skip
     t = result.trial
     if not args.quiet:

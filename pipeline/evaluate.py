@@ -148,8 +148,9 @@ def run_trial(
 
 
 def run_trial_detailed(
-    scenario, learned, demo, object_id, seed, method="transfer", pose_noise=(0.0, 0.0), meshcat=None, partial=False
-) -> tuple[Trial, dict]:
+    scenario, learned, demo, object_id, seed, method="transfer", pose_noise=(0.0, 0.0), meshcat=None, partial=False,
+    progress=None,
+) -> tuple[Trial, dict]:  # fmt: skip
     """run_trial, and what its stages made: {"X_WO", "points", "normals" (the cloud the planner saw;
     None for the baseline), "plan" (PlanResult or None), "refined" (Refined), "execution_s" (the
     simulated plan's length, 0 when nothing was executed)}."""
@@ -177,7 +178,7 @@ def run_trial_detailed(
             p, n, _ = observe(model, X_seen, rng)
         else:
             p, n = object_cloud(model, X_seen, rng, spacing=cfg.cloud_spacing)
-        result = plan(learned, p, n, scenario, rng)
+        result = plan(learned, p, n, scenario, rng, progress)
         candidates = [(result.X_WH[c["representative"]], result.q[c["representative"]]) for c in result.clusters]
     elif method == "baseline":
         demo_model = load_object(demo.object.id)

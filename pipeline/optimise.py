@@ -269,8 +269,9 @@ def _perturb(X_WH, q, T, cfg, kin, rng):
     return X, kin.clamp(q + cfg.step_joints * T * rng.normal(size=q.shape))
 
 
-def anneal(problem: Problem, X_WH, q, rng, steps=None):
-    """Anneals every candidate together; returns (X_WH, q, score, per-link) of each one's best."""
+def anneal(problem: Problem, X_WH, q, rng, steps=None, progress=None):
+    """Anneals every candidate together; returns (X_WH, q, score, per-link) of each one's best.
+    progress: called as progress("annealing", step, steps) after each step."""
     cfg = problem.config
     steps = cfg.steps if steps is None else steps
     cur_X, cur_q = X_WH, q
@@ -293,17 +294,19 @@ def anneal(problem: Problem, X_WH, q, rng, steps=None):
             cur_s[better],
             cur_l[better],
         )
+        if progress is not None:
+            progress("annealing", k + 1, steps)
     return best_X, best_q, best_s, best_l
 
 
-def optimise(problem: Problem, rng: np.random.Generator):
+def optimise(problem: Problem, rng: np.random.Generator, progress=None):
     """Returns (X_WH (c, 4, 4), q (c, D), score (c,), per-link (c, L')) of the annealed candidates,
     best first: initial samples drawn, the best `candidates` kept and annealed."""
     cfg = problem.config
     X, q = initialise(problem, cfg.initial_samples, rng)
     s, _ = score(problem, X, q)
     keep = np.argsort(-s)[: cfg.candidates]
-    X, q, s, per_link = anneal(problem, X[keep], q[keep], rng)
+    X, q, s, per_link = anneal(problem, X[keep], q[keep], rng, progress=progress)
     order = np.argsort(-s)
     return X[order], q[order], s[order], per_link[order]
 

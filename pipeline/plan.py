@@ -71,19 +71,20 @@ def make_problem(learned, features, query: dict, config: PlanConfig, rng: np.ran
     )
 
 
-def plan(learned, points: np.ndarray, normals: np.ndarray, scenario, rng: np.random.Generator) -> PlanResult:
-    """Plans grasps of a learned model on an object's cloud (points, normals in world, (m, 3))."""
+def plan(learned, points: np.ndarray, normals: np.ndarray, scenario, rng: np.random.Generator, progress=None):
+    """Plans grasps of a learned model on an object's cloud (points, normals in world, (m, 3));
+    returns a PlanResult. progress: a pipeline.progress.ProgressBar (or None) for the long stages."""
     cfg = scenario.planning
     t = {}
     t0 = time.perf_counter()
     features = compute_features(points, normals, scenario.learning.features)
     t["features_s"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    query = build_query_densities(learned, features, rng, cfg.query)
+    query = build_query_densities(learned, features, rng, cfg.query, progress)
     t["query_s"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     problem = make_problem(learned, features, query, cfg, rng)
-    X, q, s, per_link = optimise(problem, rng)
+    X, q, s, per_link = optimise(problem, rng, progress)
     t["optimise_s"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     clusters = cluster(X, q, s)

@@ -161,19 +161,24 @@ def _draw(d: PoseDensity, k: np.ndarray, rng):
     return p, q, None
 
 
-def build_query_densities(model, features: SurfaceFeatures, rng: np.random.Generator, config=None) -> dict:
+def build_query_densities(model, features: SurfaceFeatures, rng: np.random.Generator, config=None, progress=None):
     """Returns {link name: PoseDensity} for every link with a contact model in a LearnedModel whose
-    curvatures some surface feature of the object matches (ValueError when none does)."""
+    curvatures some surface feature of the object matches (ValueError when none does).
+    progress: called as progress("query densities", links done, links) after each link."""
     cfg = config or QueryConfig()
     tree = cKDTree(features.p) if cfg.surface_agreement else None
     out = {}
-    for name, m in model.contact_models.items():
+    for i, (name, m) in enumerate(model.contact_models.items()):
+        if progress is not None:
+            progress("query densities", i, len(model.contact_models), name)
         try:
             out[name] = build_query_density(m, features, rng, cfg, tree)[0]
         except ValueError:
             # No surface of this object looks like what the link touched: the link is left out
             # (as a link without a contact model), the others still guide the search.
             continue
+    if progress is not None:
+        progress("query densities", len(model.contact_models), len(model.contact_models))
     if not out:
         raise ValueError("no surface feature of the object matches any link's contact model")
     return out

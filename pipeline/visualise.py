@@ -239,7 +239,7 @@ class HandDrawer:
                 meshcat.SetTransform(f"{path}/{body.name()}/{i}", X_WB @ X_BG)
 
 
-def _contact_points(learned, kin, density, X_WL) -> tuple:
+def contact_points(learned, kin, density, X_WL) -> tuple:
     """(p_W (n, 3), weights (n,)): where a link's kernels put its contact, each kernel being the link's
     pose in a feature frame at a contact point (so that point is the inverse pose's origin)."""
     import numpy as np
@@ -250,7 +250,7 @@ def _contact_points(learned, kin, density, X_WL) -> tuple:
     return p_LC @ X_WL[:3, :3].T + X_WL[:3, 3], np.exp(density.log_w_ - density.log_w_.max())
 
 
-def _query_points(density, p_LC_mean) -> tuple:
+def query_points(density, p_LC_mean) -> tuple:
     """(p_W (n, 3), weights (n,)) of a query density: each kernel's link pose moved to the centre of the
     link's demonstrated contact patch, so the cloud lies where the link would touch."""
     import numpy as np
@@ -268,8 +268,19 @@ class Inspection:
     step_s: float  # time per cluster in the animation, after the replay
 
 
-def inspect(meshcat, demo, object_id: str, scenario, seed: int = 0, partial: bool = False, train_partial: bool = False,
-            top: int = 10, step_s: float = 1.0, training_offset=(0.0, 0.45, 0.0)) -> Inspection:  # fmt: skip
+def inspect(
+    meshcat,
+    demo,
+    object_id: str,
+    scenario,
+    seed: int = 0,
+    partial: bool = False,
+    train_partial: bool = False,
+    top: int = 10,
+    step_s: float = 1.0,
+    training_offset=(0.0, 0.45, 0.0),
+    progress=None,
+) -> Inspection:
     """Runs one trial of demonstration `demo` on `object_id` and draws every stage into meshcat:
 
     - /inspect/training (moved by training_offset, beside the test object): the demonstration's
@@ -292,7 +303,9 @@ def inspect(meshcat, demo, object_id: str, scenario, seed: int = 0, partial: boo
     from pipeline.plan import hand_setup
 
     learned = learn(demo, scenario, partial=train_partial)
-    trial, detail = run_trial_detailed(scenario, learned, demo, object_id, seed, meshcat=meshcat, partial=partial)
+    trial, detail = run_trial_detailed(
+        scenario, learned, demo, object_id, seed, meshcat=meshcat, partial=partial, progress=progress
+    )
     kin, _ = hand_setup(learned.hand_id)
     drawer = HandDrawer(kin.hand)
     links = list(learned.contact_models)
@@ -310,7 +323,7 @@ def inspect(meshcat, demo, object_id: str, scenario, seed: int = 0, partial: boo
     patch_centre = {}
     for name in links:
         d = learned.contact_models[name].density_
-        p, w = _contact_points(learned, kin, d, X_WL[name])
+        p, w = contact_points(learned, kin, d, X_WL[name])
         draw_cloud(meshcat, f"{TRAINING}/contact/{name}", p, weight_colours(w), point_size=0.003)
         patch_centre[name] = np.linalg.inv(X_WL[name])[:3, :3] @ (np.average(p, axis=0, weights=w) - X_WL[name][:3, 3])
 
@@ -321,7 +334,7 @@ def inspect(meshcat, demo, object_id: str, scenario, seed: int = 0, partial: boo
         draw_feature_frames(meshcat, f"{NOVEL}/features", result.features)
         meshcat.SetProperty(f"{NOVEL}/features", "visible", False)
         for name, d in result.query.items():
-            p, w = _query_points(d, patch_centre[name])
+            p, w = query_points(d, patch_centre[name])
             draw_cloud(meshcat, f"{NOVEL}/query/{name}", p, weight_colours(w), point_size=0.003)
     shown = []
     if result is not None:
@@ -363,7 +376,7 @@ def serve_inspection(meshcat, inspection: Inspection, poll_s: float = 0.05, dura
 
     if inspection.clusters == 0:
         print("no grasp cluster to step through")
-    else:
+    elif "grasp cluster (0: all)" not in meshcat.GetSliderNames():
         meshcat.AddSlider("grasp cluster (0: all)", 0, inspection.clusters, 1, 1)
     shown, t0 = None, time.monotonic()
     while duration_s is None or time.monotonic() - t0 < duration_s:

@@ -3,6 +3,8 @@
 # environment with Python >= 3.12, and the package installed editable with its dev tools.
 #   VENV=DIR     where the virtual environment goes (default .venv)
 #   EXTRAS=LIST  pip extras to install (default dev)
+#   OPTIONAL_APT="PKG ..."  system packages installed when root, else only reported (make test: chromium,
+#                which the browser test uses to screenshot Meshcat pages)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 VENV="${VENV:-.venv}"
@@ -25,6 +27,22 @@ if [ ${#missing[@]} -gt 0 ]; then
     echo "setup: these system packages are missing; install them first:" >&2
     echo "  sudo apt-get install -y ${missing[*]}" >&2
     exit 1
+  fi
+fi
+
+# Optional system packages: installed when we can, otherwise their tests say why they skipped.
+optional=()
+for p in ${OPTIONAL_APT:-}; do
+  command -v dpkg-query >/dev/null 2>&1 || break
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || optional+=("$p")
+done
+if [ ${#optional[@]} -gt 0 ]; then
+  if [ "$(id -u)" -eq 0 ] && command -v apt-get >/dev/null 2>&1; then
+    echo "setup: installing optional system packages: ${optional[*]}"
+    { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
+        "${optional[@]}" >/dev/null; } || echo "setup: could not install ${optional[*]}; the tests that need them skip"
+  else
+    echo "setup: optional system packages missing (not root): ${optional[*]}; the tests that need them skip"
   fi
 fi
 
