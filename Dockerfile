@@ -7,7 +7,9 @@ COPY . .
 # The one install step: the same script `make setup` runs (system libraries, venv, package).
 RUN VENV=/opt/venv EXTRAS=dev bash scripts/setup.sh && rm -rf /root/.cache
 ENV PATH=/opt/venv/bin:$PATH
-# Meshcat.
+# Meshcat: inside the container it listens on the container's interfaces so that -p 7000:7000
+# reaches it (outside a container it binds 127.0.0.1 only).
+ENV GRASP_TRANSFER_MESHCAT_HOST=0.0.0.0
 EXPOSE 7000
 VOLUME /results
 # Relative output folders (results/ by default) land in the mounted volume.

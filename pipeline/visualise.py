@@ -7,8 +7,12 @@ from pydrake.geometry import Meshcat, MeshcatParams, MeshcatVisualizer, MeshcatV
 
 
 def start_meshcat(port: int | None = None) -> Meshcat:
-    """Returns a Meshcat server bound to 127.0.0.1 (never another interface)."""
-    params = MeshcatParams(host="localhost")
+    """Returns a Meshcat server bound to 127.0.0.1 (never another interface), unless the environment
+    variable GRASP_TRANSFER_MESHCAT_HOST names another: the Docker image sets 0.0.0.0, the container's
+    own interfaces, since `docker run -p 7000:7000` can reach nothing bound to its loopback."""
+    import os
+
+    params = MeshcatParams(host=os.environ.get("GRASP_TRANSFER_MESHCAT_HOST", "localhost"))
     if port is not None:
         params.port = port
     return Meshcat(params)

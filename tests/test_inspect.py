@@ -92,3 +92,11 @@ def test_weight_colours_rank_the_weights():
     c = weight_colours(np.array([1e-9, 1.0, 1e-3]))
     assert np.allclose(c[0], [0.267, 0.005, 0.329]) and np.allclose(c[1], [0.993, 0.906, 0.144])
     assert 0 < c[2, 1] < 1
+
+
+def test_meshcat_listens_on_localhost_only(monkeypatch):
+    from pipeline.visualise import start_meshcat
+
+    monkeypatch.delenv("GRASP_TRANSFER_MESHCAT_HOST", raising=False)
+    url = start_meshcat().web_url()
+    assert url.startswith(("http://localhost:", "http://127.0.0.1:")), url
