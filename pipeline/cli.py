@@ -21,9 +21,13 @@ def _add_scenario_args(p: argparse.ArgumentParser) -> None:
 
 
 def _scenario(args):
+    """The scenario of --scenario and --scenario-text; --hand, where a command has it, picks the hand."""
     from pipeline.scenario import load_scenario
 
-    return load_scenario(args.scenario, args.scenario_text)
+    scenario = load_scenario(args.scenario, args.scenario_text)
+    if getattr(args, "hand", None):
+        scenario.hand = args.hand
+    return scenario
 
 
 def cmd_hands(args) -> int:
@@ -103,7 +107,7 @@ def cmd_learn(args) -> int:
     from pipeline.learn import learn, save
 
     scenario = _scenario(args)
-    demo = load_demonstration(args.demo, args.hand)
+    demo = load_demonstration(args.demo, scenario.hand)
     model = learn(demo, scenario)
     save(model, Path(args.out))
     if not args.quiet:
@@ -121,7 +125,7 @@ def cmd_record(args) -> int:
     from pipeline.demonstration import demo_path, execute_demonstration, load_demonstration, record, save_demonstration
 
     scenario = _scenario(args)
-    demo = load_demonstration(args.demo, args.hand)
+    demo = load_demonstration(args.demo, scenario.hand)
     if args.interactive:
         from pipeline.visualise import InteractiveRecorder, start_meshcat
 
@@ -174,7 +178,7 @@ def cmd_plan(args) -> int:
     else:
         from pipeline.demonstration import load_demonstration
 
-        learned = learn(load_demonstration(args.demo, args.hand), scenario, partial=args.train_partial)
+        learned = learn(load_demonstration(args.demo, scenario.hand), scenario, partial=args.train_partial)
     hand = load_hand(learned.hand_id)
     if args.cloud:
         pass
@@ -337,7 +341,7 @@ def cmd_inspect(args) -> int:
     from pipeline.visualise import inspect, serve_inspection, start_meshcat
 
     scenario = _scenario(args)
-    demo = load_demonstration(args.demo, args.hand)
+    demo = load_demonstration(args.demo, scenario.hand)
     check_objects([args.object])
     logging.getLogger("drake").setLevel(logging.WARNING)
     meshcat = start_meshcat(args.port)
@@ -406,7 +410,7 @@ def cmd_evaluate(args) -> int:
         if args.protocol not in PROTOCOLS:
             raise UserError(f"unknown protocol {args.protocol!r} (known: {', '.join(PROTOCOLS)})")
         protocol = PROTOCOLS[args.protocol]
-        pairs = [(d, [load_demo_object(d), *objects]) for d, objects in protocol.pairs]
+        pairs = [(d, [load_demo_object(d, scenario.hand), *objects]) for d, objects in protocol.pairs]
         partial, train_partial = partial or protocol.partial, train_partial or protocol.train_partial
     else:
         if not args.demo or not args.object:
@@ -436,11 +440,11 @@ def cmd_evaluate(args) -> int:
     return 0
 
 
-def load_demo_object(demo_name: str) -> str:
+def load_demo_object(demo_name: str, hand_id: str = "dlr_hit_2") -> str:
     """The demonstration's own object (the training split)."""
     from pipeline.demonstration import load_demonstration
 
-    return load_demonstration(demo_name).object.id
+    return load_demonstration(demo_name, hand_id).object.id
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -469,6 +473,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("evaluate", help="trials of a learned grasp on objects, planned, refined and simulated")
     _add_scenario_args(p)
     p.add_argument("--demo", help="demonstration name (or grasp type, or file)")
+    p.add_argument("--hand", help="hand id (default: the scenario's, dlr_hit_2)")
     p.add_argument("--object", nargs="+", help="objects: bundled ids, package:// URLs or mesh files")
     p.add_argument(
         "--protocol",
@@ -496,7 +501,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("learn", help="learn contact models and the hand configuration model from a demonstration")
     _add_scenario_args(p)
     p.add_argument("--demo", required=True, help="<type>-<object> name, a grasp type (its default) or a file")
-    p.add_argument("--hand", default="dlr_hit_2", help="whose demonstration (hand id)")
+    p.add_argument("--hand", help="hand id (default: the scenario's, dlr_hit_2)")
     p.add_argument("--out", required=True, help="folder for the learned model")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=cmd_learn)
@@ -504,7 +509,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("record", help="record a demonstration's approach in simulation and check that it lifts")
     _add_scenario_args(p)
     p.add_argument("--demo", required=True, help="demonstration name or file (its `recording` section)")
-    p.add_argument("--hand", default="dlr_hit_2")
+    p.add_argument("--hand", help="hand id (default: the scenario's, dlr_hit_2)")
     p.add_argument("--out", help="where to write it (default: over the demonstration's file)")
     p.add_argument("--force", action="store_true", help="save even when the recorded grasp does not lift")
     p.add_argument("--interactive", action="store_true", help="set the wrist and pre-shape with Meshcat sliders")
@@ -516,7 +521,7 @@ def build_parser() -> argparse.ArgumentParser:
     src = p.add_mutually_exclusive_group(required=True)
     src.add_argument("--demo", help="learn from this demonstration first")
     src.add_argument("--model", help="a learned model folder (grasp-transfer learn)")
-    p.add_argument("--hand", default="dlr_hit_2")
+    p.add_argument("--hand", help="hand id (default: the scenario's, dlr_hit_2)")
     p.add_argument("--object", help="bundled id, package:// URL or mesh file")
     p.add_argument("--cloud", help="plan on a cloud file instead (.ply, .pcd, .npy; metres, world frame)")
     p.add_argument("--scale", type=float, default=1.0, help="mesh units to metres")
@@ -531,7 +536,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("inspect", help="draw every stage of one transfer in Meshcat (live, or a standalone page)")
     _add_scenario_args(p)
     p.add_argument("--demo", required=True, help="demonstration name or file")
-    p.add_argument("--hand", default="dlr_hit_2")
+    p.add_argument("--hand", help="hand id (default: the scenario's, dlr_hit_2)")
     p.add_argument("--object", required=True, help="bundled id, package:// URL or mesh file")
     p.add_argument("--seed", type=int, help="the trial's seed (resting pose, turn, planner); default: the scenario's")
     p.add_argument("--partial", action="store_true", help="plan on two simulated depth views of the object")
@@ -556,7 +561,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_bench)
 
     p = sub.add_parser("bench-fk", help="benchmark batched hand FK against a loop over Drake")
-    p.add_argument("--hand", default="dlr_hit_2")
+    p.add_argument("--hand", help="hand id (default: the scenario's, dlr_hit_2)")
     p.add_argument("--n", type=int, default=1000, help="configurations for the vectorised FK")
     p.add_argument("--n-drake", type=int, default=200, help="configurations for the Drake loop")
     p.add_argument("--repeats", type=int, default=5)

@@ -257,7 +257,7 @@ def run_trials(
     from pipeline.files import write_text_atomically
     from pipeline.learn import learn
 
-    demos = {name: load_demonstration(name, "dlr_hit_2") for name, _ in pairs}
+    demos = {name: load_demonstration(name, scenario.hand) for name, _ in pairs}
     check_objects({o for _, objects in pairs for o in objects})
     jobs = [(d, o, s, m) for d, objects in pairs for o in objects for m in methods for s in range(seeds)]
     learned = {}

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from pipeline.kinematics import HandKinematics, drake_link_poses, random_configurations
+from pipeline.kinematics import HandKinematics, drake_link_poses, make_hand_plant, random_configurations
 
 
 def test_shapes_follow_the_description(hand, kin):
@@ -58,15 +58,20 @@ def _tips(kin, q):
     return np.array(tips)
 
 
-def test_fingers_close_towards_the_palm_side_and_thumb_opposes(kin):
+@pytest.mark.parametrize("hand_id", ["dlr_hit_2", "dlr_hand_2"])
+def test_fingers_close_towards_the_palm_side_and_thumb_opposes(hand_id):
     """robots.md: fingertips close onto the palm's grasp region; the thumb opposes the fingers."""
+    from pipeline.hand import load_hand
+
+    hand = load_hand(hand_id)
+    kin = HandKinematics(*make_hand_plant(hand), hand)
     open_tips = _tips(kin, np.zeros(kin.n_actuated))
     q = np.zeros(kin.n_actuated)
     for k, name in enumerate(kin.hand.actuated_joints):
         if name.endswith(("_j1", "_j2")):
             q[k] = 0.8
     closed_tips = _tips(kin, q)
-    fingers, thumb = slice(1, 5), 0
+    fingers, thumb = slice(1, None), 0
     # Fingers flex towards +x of H (the palm side), the thumb towards the fingers (-x).
     assert np.all(closed_tips[fingers, 0] - open_tips[fingers, 0] > 0.03)
     assert closed_tips[thumb, 0] - open_tips[thumb, 0] < -0.03
