@@ -86,8 +86,9 @@ def test_cli_lists_hands_as_json():
     r = _cli("hands", "--json")
     assert r.returncode == 0, r.stderr
     rows = json.loads(r.stdout)
-    assert [row["id"] for row in rows if row["id"] == "dlr_hit_2"] == ["dlr_hit_2"]
-    assert rows[0]["actuated_joints"] == 15
+    by_id = {row["id"]: row for row in rows}
+    assert by_id["dlr_hit_2"]["actuated_joints"] == 15
+    assert by_id["dlr_hand_2"]["actuated_joints"] == 12
 
 
 @pytest.mark.parametrize(
