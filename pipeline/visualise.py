@@ -243,7 +243,7 @@ class HandDrawer:
                 meshcat.SetTransform(f"{path}/{body.name()}/{i}", X_WB @ X_BG)
 
 
-def contact_points(learned, kin, density, X_WL) -> tuple:
+def contact_points(density, X_WL) -> tuple:
     """(p_W (n, 3), weights (n,)): where a link's kernels put its contact, each kernel being the link's
     pose in a feature frame at a contact point (so that point is the inverse pose's origin)."""
     import numpy as np
@@ -327,7 +327,7 @@ def inspect(
     patch_centre = {}
     for name in links:
         d = learned.contact_models[name].density_
-        p, w = contact_points(learned, kin, d, X_WL[name])
+        p, w = contact_points(d, X_WL[name])
         draw_cloud(meshcat, f"{TRAINING}/contact/{name}", p, weight_colours(w), point_size=0.003)
         patch_centre[name] = np.linalg.inv(X_WL[name])[:3, :3] @ (np.average(p, axis=0, weights=w) - X_WL[name][:3, 3])
 
