@@ -407,9 +407,7 @@ def cmd_evaluate(args) -> int:
     load_hand(scenario.hand)
     partial, train_partial = args.partial or args.train_partial, args.train_partial
     if args.protocol:
-        if args.protocol not in PROTOCOLS:
-            raise UserError(f"unknown protocol {args.protocol!r} (known: {', '.join(PROTOCOLS)})")
-        protocol = PROTOCOLS[args.protocol]
+        protocol = PROTOCOLS[args.protocol]  # argparse's choices have checked the name
         pairs = [(d, [load_demo_object(d, scenario.hand), *objects]) for d, objects in protocol.pairs]
         partial, train_partial = partial or protocol.partial, train_partial or protocol.train_partial
     else:
