@@ -41,6 +41,7 @@ def cmd_hands(args) -> int:
                 "id": h.id,
                 "name": h.name,
                 "model_url": h.model_url,
+                "arm": h.arm,
                 "links": len(h.links),
                 "actuated_joints": h.n_actuated,
                 "coupled_joints": len(h.coupled_joints),
@@ -51,7 +52,10 @@ def cmd_hands(args) -> int:
         print(json.dumps(rows, indent=2))
     else:
         for r in rows:
-            print(f"{r['id']:<12} {r['name']}  ({r['links']} links, {r['actuated_joints']} actuated, {r['model_url']})")
+            print(
+                f"{r['id']:<12} {r['name']}  ({r['links']} links, {r['actuated_joints']} actuated, on {r['arm']}, "
+                f"{r['model_url']})"
+            )
     return 0
 
 
@@ -256,6 +260,7 @@ def cmd_scripted(args) -> int:
     import numpy as np
 
     from pipeline.files import write_text_atomically
+    from pipeline.hand import load_hand
     from pipeline.simulate import run_scripted_grasp
     from pipeline.visualise import start_meshcat
 
@@ -268,7 +273,8 @@ def cmd_scripted(args) -> int:
         # Look at the grasp from the front-left, above the table.
         meshcat.SetCameraPose(np.array([0.55, -0.55, 0.45]), np.array([0.1, 0.0, 0.15]))
     if not args.quiet:
-        print(f"scripted grasp: hand {scenario.hand} on arm {scenario.arm}, closing on a cylinder and lifting")
+        arm = scenario.arm or load_hand(scenario.hand).arm
+        print(f"scripted grasp: hand {scenario.hand} on arm {arm}, closing on a cylinder and lifting")
     r = run_scripted_grasp(scenario, meshcat=meshcat)
     summary = {
         "trial": "scripted_grasp",
@@ -408,7 +414,12 @@ def cmd_evaluate(args) -> int:
     partial, train_partial = args.partial or args.train_partial, args.train_partial
     if args.protocol:
         protocol = PROTOCOLS[args.protocol]  # argparse's choices have checked the name
-        pairs = [(d, [load_demo_object(d, scenario.hand), *objects]) for d, objects in protocol.pairs]
+        # Every hand's rows, or only the rows of the hand that --hand names.
+        rows = [r for r in protocol.pairs if args.hand is None or r[2] == scenario.hand]
+        if not rows:
+            hands = ", ".join(sorted({r[2] for r in protocol.pairs}))
+            raise UserError(f"{args.protocol} has no rows for hand {scenario.hand} (it has: {hands})")
+        pairs = [(d, [load_demo_object(d, h), *objects], h) for d, objects, h in rows]
         partial, train_partial = partial or protocol.partial, train_partial or protocol.train_partial
     else:
         if not args.demo or not args.object:

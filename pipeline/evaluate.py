@@ -20,30 +20,44 @@ from pipeline.errors import UserError
 
 METHODS = ("transfer", "baseline")
 
-# Experiment 1 of the protocol for the DLR-HIT II: (demonstration, novel objects). The training trials
-# run each demonstration on its own object. YCB objects join for the grasp types they suit.
+# Experiment 1 of the protocol: (demonstration, novel objects, hand). The training trials run each
+# demonstration on its own object. YCB objects join for the grasp types they suit. The DLR Hand II rows
+# are the paper's DLR Justin rows.
 EXPERIMENT1 = [
-    ("pinch_support-tablet_tube", ["coke_bottle", "drops_box", "herring_tin", "toothpaste_tube"]),
-    ("pinch_support-coke_bottle", ["tablet_tube"]),
-    ("pinch-coke_bottle", ["tablet_tube", "toothpaste_tube", "package://drake_models/ycb/005_tomato_soup_can.sdf"]),
-    ("power-dumpling_box", ["herring_tin", "chocsticks_box", "package://drake_models/ycb/004_sugar_box.sdf"]),
-    ("rim-water_glass", ["tea_cup_1", "tea_cup_2"]),
-    ("rim-mug_2", ["tea_cup_1", "tea_cup_2"]),
+    ("pinch_support-tablet_tube", ["coke_bottle", "drops_box", "herring_tin", "toothpaste_tube"], "dlr_hit_2"),
+    ("pinch_support-coke_bottle", ["tablet_tube"], "dlr_hit_2"),
+    (
+        "pinch-coke_bottle",
+        ["tablet_tube", "toothpaste_tube", "package://drake_models/ycb/005_tomato_soup_can.sdf"],
+        "dlr_hit_2",
+    ),
+    (
+        "power-dumpling_box",
+        ["herring_tin", "chocsticks_box", "package://drake_models/ycb/004_sugar_box.sdf"],
+        "dlr_hit_2",
+    ),
+    ("rim-water_glass", ["tea_cup_1", "tea_cup_2"], "dlr_hit_2"),
+    ("rim-mug_2", ["tea_cup_1", "tea_cup_2"], "dlr_hit_2"),
+    ("handle-mug_1", ["mug_2"], "dlr_hand_2"),
+    ("handle-mug_2", ["mug_1"], "dlr_hand_2"),
+    ("top-mug_1", ["water_glass", "mug_2", "mug_3"], "dlr_hand_2"),
+    ("pinch_support-coke_bottle", ["tablet_tube"], "dlr_hand_2"),
 ]
 # Experiment 2: learned on the full model, transferred to objects seen from two depth views (Fig. 12).
 EXPERIMENT2 = [
-    ("power-coke_bottle", ["spray_tin"]),
-    ("pinch-dumpling_box", ["moisturiser", "antiperspirant"]),
+    ("power-coke_bottle", ["spray_tin"], "dlr_hit_2"),
+    ("pinch-dumpling_box", ["moisturiser", "antiperspirant"], "dlr_hit_2"),
 ]
 # Experiment 3: learned from two depth views of the stapler and transferred to objects seen the same
 # way (Fig. 13; the paper's text calls this grasp a rim grasp, its figure a pinch).
 EXPERIMENT3 = [
-    ("pinch-stapler", ["wooden_bowl", "cutlery_holder"]),
+    ("pinch-stapler", ["wooden_bowl", "cutlery_holder"], "dlr_hit_2"),
 ]
 
 
 @dataclasses.dataclass(frozen=True)
 class Protocol:
+    # [(demonstration, [novel object, ...], hand id), ...]
     pairs: list
     # The test objects seen from two depth views (partial) and the demonstration's too (train_partial).
     partial: bool = False
@@ -78,6 +92,8 @@ class Trial:
     fingers: list = dataclasses.field(default_factory=list)
     error: str | None = None
     html: str | None = None
+    # The hand that ran it (hand description id).
+    hand: str = ""
 
     def as_dict(self) -> dict:
         d = dataclasses.asdict(self)
@@ -199,6 +215,7 @@ def run_trial_detailed(
     base = dict(
         object=object_id,
         demo=demo.name,
+        hand=learned.hand_id,
         split=split,
         seed=seed,
         method=method,
@@ -248,7 +265,9 @@ def run_trials(
 ):
     """Runs every (demonstration, object) pair over `seeds` seeds and `methods`; returns the Trials.
 
-    pairs: [(demonstration name, [object, ...]), ...]. out: a folder for each transfer trial's
+    pairs: [(demonstration name, [object, ...]) or (demonstration name, [object, ...], hand id), ...];
+    a pair without a hand runs on the scenario's, one with a hand on that hand (and the arm its
+    description names, unless the scenario names one). out: a folder for each transfer trial's
     Meshcat replay (None: none). progress: called with (done, total, trial) after each trial.
     partial: the planner sees two depth views of each object (pipeline.sensing); train_partial: the
     models are learned from two depth views of the demonstration's object too.
@@ -257,9 +276,11 @@ def run_trials(
     from pipeline.files import write_text_atomically
     from pipeline.learn import learn
 
-    demos = {name: load_demonstration(name, scenario.hand) for name, _ in pairs}
-    check_objects({o for _, objects in pairs for o in objects})
-    jobs = [(d, o, s, m) for d, objects in pairs for o in objects for m in methods for s in range(seeds)]
+    pairs = [(p[0], p[1], p[2] if len(p) > 2 else scenario.hand) for p in pairs]
+    scenarios = {h: dataclasses.replace(scenario, hand=h) for _, _, h in pairs}
+    demos = {(h, name): load_demonstration(name, h) for name, _, h in pairs}
+    check_objects({o for _, objects, _ in pairs for o in objects})
+    jobs = [(h, d, o, s, m) for d, objects, h in pairs for o in objects for m in methods for s in range(seeds)]
     learned = {}
     trials = []
     meshcat = None
@@ -267,20 +288,24 @@ def run_trials(
         from pipeline.visualise import start_meshcat
 
         meshcat = start_meshcat()
-    for k, (d, o, s, m) in enumerate(jobs):
-        if d not in learned:
-            learned[d] = learn(demos[d], scenario, partial=train_partial)
+    several_hands = len(scenarios) > 1
+    for k, (h, d, o, s, m) in enumerate(jobs):
+        demo = demos[h, d]
+        if (h, d) not in learned:
+            learned[h, d] = learn(demo, scenarios[h], partial=train_partial)
         if meshcat is not None:
             meshcat.Delete()
         try:
             viewer = meshcat if m == "transfer" else None
-            t = run_trial(scenario, learned[d], demos[d], o, s, m, pose_noise, viewer, partial)
+            t = run_trial(scenarios[h], learned[h, d], demo, o, s, m, pose_noise, viewer, partial)
         except (UserError, ValueError, RuntimeError) as e:
             # A trial that raises is recorded as failed, with its error, and the run goes on.
-            split = "training" if o == demos[d].object.id else "novel"
+            split = "training" if o == demo.object.id else "novel"
             t = Trial(o, d, split, s, m, False, "error", 0.0, 0.0, 0.0, 0.0, -1, 0.0, error=f"{type(e).__name__}: {e}")
+            t.hand = h
         if out is not None and t.html is not None:
-            write_text_atomically(Path(out) / f"{d}__{_short(o)}__{m}__seed{s}.html", t.html)
+            name = f"{h}__{d}" if several_hands else d
+            write_text_atomically(Path(out) / f"{name}__{_short(o)}__{m}__seed{s}.html", t.html)
             t.html = None
         trials.append(t)
         if progress is not None:
@@ -312,12 +337,16 @@ def tables(trials: list[Trial]) -> str:
     lines.append(f"  {'all':<10}" + "".join(f"{cell([t for t in trials if t.method == m]):<28}" for m in methods))
     lines.append("")
     lines.append("Table II: per pair")
-    lines.append(f"  {'demonstration':<27}{'object':<26}{'split':<10}" + "".join(f"{m:<28}" for m in methods))
-    pairs = list(dict.fromkeys((t.demo, t.object) for t in trials))
-    for d, o in pairs:
-        ts = [t for t in trials if (t.demo, t.object) == (d, o)]
+    several_hands = len({t.hand for t in trials}) > 1
+    w = 39 if several_hands else 27
+    head = "hand/demonstration" if several_hands else "demonstration"
+    lines.append(f"  {head:<{w}}{'object':<26}{'split':<10}" + "".join(f"{m:<28}" for m in methods))
+    pairs = list(dict.fromkeys((t.hand, t.demo, t.object) for t in trials))
+    for h, d, o in pairs:
+        ts = [t for t in trials if (t.hand, t.demo, t.object) == (h, d, o)]
+        name = f"{h}/{d}" if several_hands else d
         lines.append(
-            f"  {d:<27}{_short(o):<26}{ts[0].split:<10}"
+            f"  {name:<{w}}{_short(o):<26}{ts[0].split:<10}"
             + "".join(f"{cell([t for t in ts if t.method == m]):<28}" for m in methods)
         )
     modes = {}

@@ -75,6 +75,9 @@ class HandDescription:
     coupled_joints: list[CoupledJoint] = dataclasses.field(default_factory=list)
     # Optional [lower, upper] limits (radians) of actuated joints that narrow the model's limits.
     joint_limits: dict[str, list[float]] = dataclasses.field(default_factory=dict)
+    # The arm (models/arms/<id>.yaml) the hand is mounted on unless a scenario names another; the
+    # mount's parent_frame is a frame of that arm.
+    arm: str = ""
     # Where the hand sits on the arm.
     mount: Mount = dataclasses.field(default_factory=Mount)
     # Open pre-shape, radians; unlisted actuated joints are 0.
@@ -134,8 +137,10 @@ class ArmDescription:
     name: str = ""
     # The arm model, as a package:// URL.
     model_url: str = ""
-    # The arm's base body, welded to the world by the scene directives.
+    # The arm's base body, welded to the world at base_pose.
     base_link: str = ""
+    # X_WB: the base body's pose in the world (the table's top face is z = 0).
+    base_pose: Pose = dataclasses.field(default_factory=Pose)
     # The arm's joints, in order from the base.
     joints: list[str] = dataclasses.field(default_factory=list)
     # Home configuration, radians.

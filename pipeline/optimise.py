@@ -61,6 +61,11 @@ class OptimiseConfig:
     # Off by default: measured on experiment 1 it did not raise the novel-object rate (8/45 on,
     # 9/45 off), and it moved the handle self-transfer off the demonstration (23 mm instead of 17).
     approach_weight: float = 0.0
+    # The same for the table alone (when approach_weight is 0): an open hand that would have to pass
+    # through the table to come to the grasp cannot (the Allegro's long thumb opened under a short
+    # can). Off by default: at 1.0 the Allegro's power grasp on the tomato soup can lifted 1/4 (0/2
+    # without), but the handle self-transfer on mug 1 moved 30 mm off the demonstration (seed 1).
+    approach_table_weight: float = 0.0
     # Depth (m) the open hand may graze the object by at the pre-grasp, as refine.approach_penetration.
     approach_tolerance: float = 0.004
 
@@ -100,6 +105,21 @@ class LinkProbes:
                     pts[:, others[0]], pts[:, others[1]] = a.ravel(), b.ravel()
                     c.append(pts @ X[:3, :3].T + X[:3, 3])
                     r.append(np.full(a.size, e[thin]))
+                    # Those spheres leave the box's edges uncovered by up to e[thin] (a tilted palm
+                    # would pass a corner through the table unseen): small spheres along the edges.
+                    edge_r = min(0.25 * e[thin], 0.004)
+                    inner = e - edge_r
+                    for k in range(3):
+                        n = max(2, int(np.ceil(2 * inner[k] / spacing)) + 1)
+                        t = np.linspace(-inner[k], inner[k], n)
+                        for sa in (-1.0, 1.0):
+                            for sb in (-1.0, 1.0):
+                                pts = np.zeros((n, 3))
+                                pts[:, k] = t
+                                a_, b_ = [j for j in range(3) if j != k]
+                                pts[:, a_], pts[:, b_] = sa * inner[a_], sb * inner[b_]
+                                c.append(pts @ X[:3, :3].T + X[:3, 3])
+                                r.append(np.full(n, edge_r))
             self.centres.append(np.concatenate(c) if c else np.zeros((0, 3)))
             self.radii.append(np.concatenate(r) if r else np.zeros(0))
 
@@ -188,15 +208,20 @@ class CompiledScorer:
         """Returns the interpolated signed distance (n,) at points p (n, 3); +inf outside the grid."""
         return np.array([_compiled._sdf_at(x, y, z, self.s_origin, self.s_h, self.s_dims, self.s_val) for x, y, z in p])
 
-    def __call__(self, X_WH: np.ndarray, angles: np.ndarray, table_z: float, densities: bool = True):
+    def __call__(
+        self, X_WH: np.ndarray, angles: np.ndarray, table_z: float, densities: bool = True, table_only: bool = False
+    ):
         """Returns (per-link log densities (n, L'), penetration depth (n,) m) at X_WH (n, 4, 4) with every
         driven joint angles (n, F); densities False: the penetration alone (per-link is (n, 0)), with the
-        approach's tolerance."""
+        approach's tolerance; table_only: the depth below the table top alone."""
+        # An empty voxel field reads +inf (outside) everywhere: no object.
+        sdf = (self.s_origin, self.s_h, np.zeros(3, np.int64), self.s_val[:0]) if table_only else (
+            self.s_origin, self.s_h, self.s_dims, self.s_val)  # fmt: skip
         return _compiled.score_batch(
             np.ascontiguousarray(X_WH), np.ascontiguousarray(angles), self.parent, self.column, self.A,
             self.link_body if densities else self.link_body[:0], *self.densities.tables,
             self.probe_c, self.probe_r if densities else self.probe_r_approach, self.probe_body,
-            self.s_origin, self.s_h, self.s_dims, self.s_val,
+            *sdf,
             float(table_z),
         )  # fmt: skip
 
@@ -211,11 +236,16 @@ def score(problem: Problem, X_WH: np.ndarray, q: np.ndarray) -> tuple[np.ndarray
     per_link, depth = problem.scorer(X_WH, problem.kin.full_joints(q), cfg.table_z)
     per_link = np.maximum(per_link, cfg.log_floor)
     total = problem.hand_model.score_samples(q) + per_link.sum(axis=1)
-    if problem.approach is not None and cfg.approach_weight > 0:
+    if problem.approach is not None and (cfg.approach_weight > 0 or cfg.approach_table_weight > 0):
         X_gt, opening = problem.approach
         q_open = problem.kin.clamp(q + opening)
-        _, depth_pre = problem.scorer(X_WH @ X_gt, problem.kin.full_joints(q_open), cfg.table_z, densities=False)
-        depth = depth + cfg.approach_weight * depth_pre
+        full, X_pre = problem.kin.full_joints(q_open), X_WH @ X_gt
+        if cfg.approach_weight > 0:
+            _, depth_pre = problem.scorer(X_pre, full, cfg.table_z, densities=False)
+            depth = depth + cfg.approach_weight * depth_pre
+        else:
+            _, depth_pre = problem.scorer(X_pre, full, cfg.table_z, densities=False, table_only=True)
+            depth = depth + cfg.approach_table_weight * depth_pre
     return total - cfg.penetration_weight * depth, per_link
 
 

@@ -92,9 +92,11 @@ class LearningConfig:
 class Scenario:
     # Hand description id (models/hands/<id>.yaml), path or package:// URL.
     hand: str = "dlr_hit_2"
-    # Arm description id (models/arms/<id>.yaml), path or package:// URL.
-    arm: str = "kuka_lwr4"
-    # Model directives of the fixed scene (table, arm), as a package:// URL.
+    # Arm description id (models/arms/<id>.yaml), path or package:// URL; empty: the arm the hand
+    # description names.
+    arm: str = ""
+    # Model directives of the fixed scene (the table; the robot comes from its descriptions), as a
+    # package:// URL.
     directives: str = "package://grasp_transfer_models/scenes/workcell.dmd.yaml"
     # Seed of every random choice in a run.
     seed: int = 0

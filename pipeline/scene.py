@@ -1,7 +1,8 @@
 """The work cell in one MultibodyPlant: table, arm, the hand on its flange, and the objects of a run.
 
-Composed by Drake model directives: the scene's *.dmd.yaml file (table and arm), then the hand from
-its description's mount, then each object, all by package:// URL through pipeline.paths.
+Composed by Drake model directives: the scene's *.dmd.yaml file (the table), the arm at its
+description's base pose, the hand at its description's mount, then each object, all by package://
+URL through pipeline.paths.
 """
 
 import dataclasses
@@ -48,15 +49,33 @@ class Station:
     objects: dict  # object name -> ModelInstanceIndex
 
 
-def _hand_directives(hand: HandDescription, arm: ArmDescription) -> list:
+def _transform(pose: Pose) -> Transform:
+    return Transform(translation=pose.xyz, rotation=Rotation(RollPitchYaw(np.radians(pose.rpy_deg))))
+
+
+def _robot_directives(hand: HandDescription, arm: ArmDescription) -> list:
+    """The arm welded to the world at its base pose and the hand welded to the arm at its mount."""
     m = hand.mount
-    X_PC = Transform(translation=m.xyz, rotation=Rotation(RollPitchYaw(np.radians(m.rpy_deg))))
     return [
+        ModelDirective(add_model=AddModel(file=arm.model_url, name=arm.id)),
+        ModelDirective(
+            add_weld=AddWeld(parent="world", child=f"{arm.id}::{arm.base_link}", X_PC=_transform(arm.base_pose))
+        ),
         ModelDirective(add_model=AddModel(file=hand.model_url, name=hand.id)),
         ModelDirective(
-            add_weld=AddWeld(parent=f"{arm.id}::{m.parent_frame}", child=f"{hand.id}::{hand.base_link}", X_PC=X_PC)
+            add_weld=AddWeld(
+                parent=f"{arm.id}::{m.parent_frame}", child=f"{hand.id}::{hand.base_link}", X_PC=_transform(m)
+            )
         ),
     ]
+
+
+def scenario_arm(scenario: Scenario, hand: HandDescription) -> ArmDescription:
+    """The scenario's arm, or (when the scenario names none) the one the hand description names."""
+    arm_id = scenario.arm or hand.arm
+    if not arm_id:
+        raise UserError(f"hand {hand.id} names no arm and the scenario names none (set `arm:` in either)")
+    return load_arm(arm_id)
 
 
 def set_friction(plant, scene_graph, model, mu: float) -> None:
@@ -87,18 +106,16 @@ def build_station(
     plant, scene_graph = AddMultibodyPlant(config, builder)
     parser = make_parser(plant)
     hand = load_hand(scenario.hand)
-    arm = load_arm(scenario.arm)
+    arm = scenario_arm(scenario, hand)
     try:
         directives = LoadModelDirectives(str(resolve_url(scenario.directives)))
         added = ProcessModelDirectives(directives, plant, parser)
-        added += ProcessModelDirectives(ModelDirectives(directives=_hand_directives(hand, arm)), plant, parser)
+        added += ProcessModelDirectives(ModelDirectives(directives=_robot_directives(hand, arm)), plant, parser)
     except UserError:
         raise
     except Exception as e:
         raise UserError(f"cannot build the scene: {str(e).splitlines()[0]}") from None
     names = {a.model_name: a.model_instance for a in added}
-    if arm.id not in names:
-        raise UserError(f"the scene directives {scenario.directives} add no model named '{arm.id}'")
     hand_model = names[hand.id]
     check_against_plant(hand, plant, hand_model)
     object_models = {}

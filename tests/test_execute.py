@@ -40,11 +40,23 @@ def test_object_out_of_reach_is_a_named_failure(rim):
 
 
 @pytest.mark.slow
-def test_dlr_hand_2_learns_plans_and_lifts():
-    """The second hand, by its description alone: its top grasp of mug 1 transferred to the water glass."""
-    scenario = dataclasses.replace(load_scenario(), hand="dlr_hand_2")
-    demo = load_demonstration("top-mug_1", "dlr_hand_2")
-    t = run_trial(scenario, learn(demo, scenario), demo, "water_glass", seed=0)
+@pytest.mark.parametrize(
+    "hand, demo_name, object_id",
+    [
+        # The DLR Hand II's top grasp of mug 1, transferred to the water glass.
+        ("dlr_hand_2", "top-mug_1", "water_glass"),
+        # Drake's Allegro hand on Drake's iiwa14: a side wrap of the coke bottle, transferred to a YCB
+        # object nobody here modelled.
+        ("allegro", "power-coke_bottle", "package://drake_models/ycb/006_mustard_bottle.sdf"),
+    ],
+)
+def test_another_hand_learns_plans_and_lifts(hand, demo_name, object_id):
+    """A hand by its description alone (and the arm it names): learn, plan, refine, lift by physics.
+    (The DLR-HIT II's own is test_full_transfer_lifts_the_novel_object.)"""
+    scenario = dataclasses.replace(load_scenario(), hand=hand)
+    demo = load_demonstration(demo_name, hand)
+    t = run_trial(scenario, learn(demo, scenario), demo, object_id, seed=0)
+    assert t.hand == hand and t.split == "novel"
     assert t.success, (t.failure_mode, t.lift_m, t.rejections)
     assert t.lift_m >= 0.20 and len(t.fingers) >= 2
 

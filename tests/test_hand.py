@@ -89,6 +89,7 @@ def test_cli_lists_hands_as_json():
     by_id = {row["id"]: row for row in rows}
     assert by_id["dlr_hit_2"]["actuated_joints"] == 15
     assert by_id["dlr_hand_2"]["actuated_joints"] == 12
+    assert by_id["allegro"]["actuated_joints"] == 16 and by_id["allegro"]["arm"] == "iiwa14"
 
 
 @pytest.mark.parametrize(

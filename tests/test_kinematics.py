@@ -48,29 +48,41 @@ def test_description_limits_narrow_the_model(hand, hand_plant):
     assert (k.lower[j], k.upper[j]) == pytest.approx((0.1, 0.5))
 
 
-def _tips(kin, q):
-    """Fingertip reference points in H, (5, 3), from the distal link poses."""
+# Per hand: the fingertip point in each finger's last link, and the joints that flex its fingers.
+FLEXION = {
+    "dlr_hit_2": ([0.025, 0.007, 0.0], lambda name: name.endswith(("_j1", "_j2"))),
+    "dlr_hand_2": ([0.025, 0.007, 0.0], lambda name: name.endswith(("_j1", "_j2"))),
+    # Drake's Allegro: the fingertip sphere 26.7 mm along the last link (42.3 mm for the thumb's);
+    # joints 1-3 of each finger flex it, 14-15 flex the thumb (12 turns it to opposition).
+    "allegro": ([0.0, 0.0, 0.0267], lambda name: int(name.split("_")[1]) in {1, 2, 3, 5, 6, 7, 9, 10, 11, 14, 15}),
+}
+
+
+def _tips(kin, q, tip):
+    """Fingertip reference points in H, (fingers, 3), from the distal link poses."""
     X = kin.forward(np.eye(4)[None], q[None])[0]
     tips = []
     for f in kin.hand.fingers:
         X_HD = X[kin.body_names.index(f.links[-1])]
-        tips.append(X_HD[:3, :3] @ np.array([0.025, 0.007, 0.0]) + X_HD[:3, 3])
+        tips.append(X_HD[:3, :3] @ np.asarray(tip) + X_HD[:3, 3])
     return np.array(tips)
 
 
-@pytest.mark.parametrize("hand_id", ["dlr_hit_2", "dlr_hand_2"])
+@pytest.mark.parametrize("hand_id", sorted(FLEXION))
 def test_fingers_close_towards_the_palm_side_and_thumb_opposes(hand_id):
     """robots.md: fingertips close onto the palm's grasp region; the thumb opposes the fingers."""
     from pipeline.hand import load_hand
 
     hand = load_hand(hand_id)
+    tip, flexes = FLEXION[hand_id]
     kin = HandKinematics(*make_hand_plant(hand), hand)
-    open_tips = _tips(kin, np.zeros(kin.n_actuated))
-    q = np.zeros(kin.n_actuated)
+    # Open: the pre-shape with every flexion joint straight (the Allegro's thumb stays turned to oppose).
+    q0, q = hand.preshape_vector(), hand.preshape_vector()
     for k, name in enumerate(kin.hand.actuated_joints):
-        if name.endswith(("_j1", "_j2")):
-            q[k] = 0.8
-    closed_tips = _tips(kin, q)
+        if flexes(name):
+            q0[k], q[k] = 0.0, 0.8
+    open_tips = _tips(kin, kin.clamp(q0[None])[0], tip)
+    closed_tips = _tips(kin, q, tip)
     fingers, thumb = slice(1, None), 0
     # Fingers flex towards +x of H (the palm side), the thumb towards the fingers (-x).
     assert np.all(closed_tips[fingers, 0] - open_tips[fingers, 0] > 0.03)

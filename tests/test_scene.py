@@ -55,3 +55,27 @@ def test_directives_with_a_missing_model(tmp_path):
     bad.write_text("directives:\n- add_model:\n    name: kuka_lwr4\n    file: package://grasp_transfer_sdf/nope.sdf\n")
     with pytest.raises(UserError, match="cannot build the scene"):
         build_station(load_scenario(text=f"{{directives: {bad}}}"))
+
+
+@pytest.mark.parametrize("hand, arm", [("dlr_hit_2", "kuka_lwr4"), ("dlr_hand_2", "kuka_lwr4"), ("allegro", "iiwa14")])
+def test_each_hand_comes_on_the_arm_its_description_names(hand, arm):
+    """The arm is data (its description's model and base pose), chosen by the hand unless the
+    scenario names one; at the arm's home the whole hand is above the table."""
+    from pipeline.kinematics import HandKinematics
+
+    station = build_station(load_scenario(text=f"{{hand: {hand}}}"), plant_config=MultibodyPlantConfig(time_step=0.0))
+    plant = station.plant
+    assert station.arm.id == arm and plant.GetModelInstanceName(station.arm_model) == arm
+    context = plant.CreateDefaultContext()
+    X_WB = plant.GetBodyByName(station.arm.base_link, station.arm_model).EvalPoseInWorld(context)
+    assert np.allclose(X_WB.translation(), station.arm.base_pose.xyz)
+    plant.SetPositions(context, station.arm_model, station.arm.home)
+    X_WH = plant.GetBodyByName(station.hand.base_link, station.hand_model).EvalPoseInWorld(context)
+    kin = HandKinematics(plant, station.hand_model, station.hand)
+    X_WL = kin.forward(X_WH.GetAsMatrix4()[None], station.hand.preshape_vector()[None])[0]
+    assert X_WL[:, 2, 3].min() > 0.15
+
+
+def test_an_arm_without_the_hands_mount_frame_is_one_error():
+    with pytest.raises(UserError, match="cannot build the scene"):
+        build_station(load_scenario(text="{hand: allegro, arm: kuka_lwr4}"))

@@ -24,6 +24,7 @@ coupled_joints:
   - {joint: middle_j3, follows: middle_j2}
   - {joint: ring_j3, follows: ring_j2}
 joint_limits: {}
+arm: kuka_lwr4
 mount:
   # robots.md: 0.1041 m along the arm flange (the flange itself 0.078 m past J7).
   parent_frame: kuka_lwr4_link7

@@ -33,6 +33,7 @@ coupled_joints:
 # Joint limits of the actuated joints; an empty map takes the model's own limits.
 joint_limits: {}
 # Where the hand sits on the arm: the hand-base frame relative to the arm's mount frame.
+arm: kuka_lwr4
 mount:
   # 0.1563 m from J7 of the LWR: flange 78 mm, plates, a force-torque sensor and the adapter.
   parent_frame: kuka_lwr4_link7

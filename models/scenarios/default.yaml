@@ -1,7 +1,8 @@
 # The default scenario. Every field and its meaning: pipeline/scenario.py.
 # Override any of it from the command line with --scenario FILE and --scenario-text 'YAML'.
 hand: dlr_hit_2
-arm: kuka_lwr4
+# The arm: empty, the one the hand description names (arm: kuka_lwr4 for both DLR hands).
+arm: ''
 directives: package://grasp_transfer_models/scenes/workcell.dmd.yaml
 seed: 0
 scripted_grasp:

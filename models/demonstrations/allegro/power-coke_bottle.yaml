@@ -1,0 +1,38 @@
+# A demonstrated grasp (schema: pipeline/demonstration.py). `approach` is recorded by
+#   grasp-transfer record --demo power-coke_bottle
+name: power-coke_bottle
+hand: allegro
+grasp_type: power
+source: 'recorded in Drake simulation by grasp-transfer record (fingers touching at h_g: index, middle, ring, thumb)'
+object:
+  id: coke_bottle
+  rest_pose: 0
+  xy: [0.1, 0.0]
+  yaw_deg: 0.0
+recording:
+  X_PH:
+    xyz: [-0.0555, 0.1, 0.07]
+    rpy_deg: [90.0, -0.0, 0.0]
+  approach_distance: 0.06
+  approach_direction_H: [1.0, 0.0, 0.0]
+  preshape: {}
+  closed: {joint_1: 1.4, joint_2: 1.4, joint_3: 1.4, joint_5: 1.4, joint_6: 1.4, joint_7: 1.4, joint_9: 1.4, joint_10: 1.4,
+    joint_11: 1.4, joint_12: 1.3, joint_13: 1.0, joint_14: 1.2, joint_15: 1.2}
+approach:
+- label: h_t
+  X_WH:
+    xyz: [-0.0155, 0.1, 0.07]
+    rpy_deg: [90.0, -0.0, 0.0]
+  joints: {joint_12: 1.0, joint_13: 0.0, joint_14: 0.0, joint_15: 0.0, joint_0: 0.0, joint_1: 0.0, joint_2: 0.0,
+    joint_3: 0.0, joint_4: 0.0, joint_5: 0.0, joint_6: 0.0, joint_7: 0.0, joint_8: 0.0, joint_9: 0.0, joint_10: 0.0,
+    joint_11: 0.0}
+- label: h_g
+  X_WH:
+    xyz: [0.0445, 0.1, 0.07]
+    rpy_deg: [90.0, -0.0, 0.0]
+  joints: {joint_12: 0.934604, joint_13: 1.054226, joint_14: 0.84669, joint_15: 1.076839, joint_0: 0.040594, joint_1: 1.198012,
+    joint_2: 0.905421, joint_3: 0.958465, joint_4: -0.000425, joint_5: 1.256476, joint_6: 0.830532, joint_7: 1.014901,
+    joint_8: -0.037801, joint_9: 1.179374, joint_10: 0.917189, joint_11: 0.934902}
+  X_WO:
+    xyz: [0.088421, 0.017794, -0.000422]
+    rpy_deg: [-0.4919, -0.1301, 27.4349]
