@@ -449,6 +449,60 @@ def cmd_evaluate(args) -> int:
     return 0
 
 
+def cmd_batch(args) -> int:
+    from pipeline.batch import find_objects, read_results, run_batch
+    from pipeline.demonstration import load_demonstration
+    from pipeline.hand import load_hand
+
+    scenario = _scenario(args)
+    load_hand(scenario.hand)
+    if args.workers is not None and args.workers < 1:
+        raise UserError(f"--workers must be at least 1, not {args.workers}")
+    if args.address and args.workers:
+        raise UserError("--workers sizes the local Ray; a cluster given by --address has its own")
+    objects = find_objects(args.objects)
+    load_demonstration(args.demo, scenario.hand)  # a bad demonstration fails here, before Ray starts
+    logging.getLogger("drake").setLevel(logging.WARNING)
+    from pipeline.progress import ProgressBar
+
+    bar = None if args.quiet else ProgressBar()
+
+    def progress(done, total, ok, bad, per_min):
+        bar("batch", done, total, f"{ok} lifted, {bad} failed, {per_min:.1f} objects/min")
+
+    summary = run_batch(
+        scenario, args.demo, objects, Path(args.out), address=args.address, workers=args.workers,
+        partial=args.partial, retry_errors=args.retry_errors, progress=None if bar is None else progress,
+    )  # fmt: skip
+    table = read_results(Path(args.out))
+    if args.json:
+        print(json.dumps(summary, indent=2))
+    elif not args.quiet:
+        rows = table.to_pylist()
+        lifted = sum(1 for r in rows if r["success"])
+        errors = sum(1 for r in rows if r["error"])
+        print(
+            f"{summary['objects']} objects: {summary['skipped']} had a result, {summary['ran']} ran "
+            f"({summary['succeeded']} lifted, {summary['failed']} failed, {summary['errors']} errors) in "
+            f"{summary['seconds']:.0f} s, {summary['objects_per_min']:.1f} objects/min"
+        )
+        print(f"results: {lifted}/{len(rows)} lifted, {errors} errors; table: {Path(args.out) / 'results'} (Parquet)")
+        for worker, mb in sorted(summary["peak_rss_mb_per_worker"].items()):
+            print(f"  worker {worker}: peak memory {mb:.0f} MiB")
+    return 0
+
+
+def cmd_random_objects(args) -> int:
+    from pipeline.random_objects import write_random_objects
+
+    if args.count < 1:
+        raise UserError(f"--count must be at least 1, not {args.count}")
+    paths = write_random_objects(Path(args.out), args.count, args.seed)
+    if not args.quiet:
+        print(f"wrote {len(paths)} objects and objects.yaml to {args.out}")
+    return 0
+
+
 def load_demo_object(demo_name: str, hand_id: str = "dlr_hit_2") -> str:
     """The demonstration's own object (the training split)."""
     from pipeline.demonstration import load_demonstration
@@ -498,6 +552,27 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", metavar="FILE", help="write every trial and the summary")
     p.add_argument("--quiet", action="store_true", help="no line per trial")
     p.set_defaults(func=cmd_evaluate)
+
+    p = sub.add_parser("batch", help="transfer a grasp to every object of a folder or pattern, on Ray (resumable)")
+    _add_scenario_args(p)
+    p.add_argument("--demo", required=True, help="demonstration name (or grasp type, or file)")
+    p.add_argument("--hand", help="hand id (default: the scenario's, dlr_hit_2)")
+    p.add_argument("--objects", required=True, metavar="DIR_OR_GLOB", help="a folder of object files, or a pattern")
+    p.add_argument("--out", required=True, help="folder; results are Parquet files under OUT/results/")
+    p.add_argument("--address", help="an existing Ray cluster (default: start one here, on 127.0.0.1)")
+    p.add_argument("--workers", type=int, help="CPUs of the local Ray, one task each (default: all)")
+    p.add_argument("--partial", action="store_true", help="the planner sees two simulated depth views, not the mesh")
+    p.add_argument("--retry-errors", action="store_true", help="rerun the objects whose result is an error")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(func=cmd_batch)
+
+    p = sub.add_parser("random-objects", help="write random procedural objects (meshes) for batches")
+    p.add_argument("--count", type=int, required=True)
+    p.add_argument("--out", required=True, help="folder for the OBJ files and objects.yaml")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(func=cmd_random_objects)
 
     p = sub.add_parser("hands", help="list the hand descriptions")
     p.add_argument("--json", action="store_true")

@@ -1,0 +1,339 @@
+"""Planning and evaluation across many objects on Ray: one task per object, results that survive crashes.
+
+A batch learns the demonstration once (in the driver) and runs one Ray task per object: load it,
+compute its features and query densities, optimise, refine (collision queries, IK) and simulate:
+pipeline.evaluate.run_trial's transfer trial. Without an address Ray is started here, on this
+machine, with every server bound to 127.0.0.1; with --address the tasks go to that cluster.
+
+Results: each finished task's row is written by the driver, as it arrives, to its own Parquet file
+under OUT/results/ (written to a temporary name, then renamed: a file is whole or absent). The
+folder reads as one table (pyarrow.dataset, or read_results for one row per object, the latest).
+A crash of the driver or of a worker loses only what had not finished; rerunning the command skips
+every object with a result; retry_errors reruns those whose result is an error, and the new row
+replaces the old one. An object that raises, or whose worker dies twice, becomes a row with its error.
+"""
+
+import glob
+import os
+import time
+import uuid
+import zlib
+from pathlib import Path
+
+from pipeline.errors import UserError
+
+# Files a batch takes from a folder: the mesh and model formats load_object reads.
+OBJECT_SUFFIXES = (".obj", ".stl", ".ply", ".off", ".glb", ".gltf", ".sdf")
+
+# The columns of a result row, with their pyarrow types (made lazily: pyarrow is imported late).
+COLUMNS = (
+    ("object", "string"),
+    ("demo", "string"),
+    ("hand", "string"),
+    ("seed", "int64"),
+    ("success", "bool_"),
+    ("failure_mode", "string"),
+    ("lift_m", "float64"),
+    ("plan_s", "float64"),
+    ("refine_s", "float64"),
+    ("sim_s", "float64"),
+    ("error", "string"),
+    ("rest_pose", "int64"),
+    ("yaw_deg", "float64"),
+    ("fingers", "string"),
+    ("partial", "bool_"),
+    ("worker_pid", "int64"),
+    ("worker_node", "string"),
+    # The worker process's peak resident memory so far, MiB (getrusage's ru_maxrss).
+    ("worker_peak_rss_mb", "float64"),
+    ("task_s", "float64"),
+    # Unix time (s) when the driver wrote the row: the latest row of an object is its result.
+    ("finished_at", "float64"),
+)
+
+
+def _require(module: str):
+    """Imports an optional dependency of batches, or says how to install it (UserError)."""
+    import importlib
+
+    try:
+        return importlib.import_module(module)
+    except ImportError:
+        raise UserError(f"batches need {module.split('.')[0]}: pip install 'grasp-transfer[batch]'") from None
+
+
+def _schema():
+    pa = _require("pyarrow")
+
+    return pa.schema([(name, getattr(pa, kind)()) for name, kind in COLUMNS])
+
+
+def find_objects(spec: str) -> list[str]:
+    """Returns the object files of a folder (its OBJECT_SUFFIXES files, sorted) or of a glob
+    pattern (sorted), as absolute paths. Raises UserError when there are none."""
+    path = Path(spec)
+    if path.is_dir():
+        files = sorted(p for p in path.iterdir() if p.is_file() and p.suffix.lower() in OBJECT_SUFFIXES)
+    else:
+        files = sorted(Path(p) for p in glob.glob(spec, recursive=True) if Path(p).is_file())
+    if not files:
+        kind = "folder" if path.is_dir() else "pattern"
+        raise UserError(f"--objects {spec}: no object files in that {kind} ({', '.join(OBJECT_SUFFIXES)})")
+    return [str(p.resolve()) for p in files]
+
+
+def object_seed(scenario_seed: int, object_id: str) -> int:
+    """The trial seed of an object: fixed by the scenario's seed and the object's name, so that a
+    rerun (or another worker) gives the object the same resting pose, turn and planner draws."""
+    return (int(scenario_seed) * 1_000_003 + zlib.crc32(object_id.encode())) % 2**31
+
+
+class ResultStore:
+    """OUT/results/: one Parquet file per written row, appended, never edited in place."""
+
+    def __init__(self, out: Path):
+        self.folder = Path(out) / "results"
+        self.folder.mkdir(parents=True, exist_ok=True)
+
+    def files(self) -> list[Path]:
+        return sorted(self.folder.glob("*.parquet"))
+
+    def write(self, row: dict) -> Path:
+        """Writes one row (COLUMNS; missing ones null) as a new file; returns its path."""
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        row = {name: row.get(name) for name, _ in COLUMNS}
+        table = pa.Table.from_pylist([row], schema=_schema())
+        name = f"{time.time_ns():020d}-{os.getpid()}-{uuid.uuid4().hex[:8]}.parquet"
+        tmp = self.folder / f".{name}.tmp"
+        try:
+            pq.write_table(table, tmp)
+            with open(tmp, "rb") as f:
+                os.fsync(f.fileno())
+            os.replace(tmp, self.folder / name)
+        except BaseException:
+            tmp.unlink(missing_ok=True)
+            raise
+        return self.folder / name
+
+    def read_all(self):
+        """Every row ever written (older rows of a retried object included), as a pyarrow Table."""
+        import pyarrow.dataset as ds
+
+        if not self.files():
+            return _schema().empty_table()
+        return ds.dataset(str(self.folder), format="parquet", schema=_schema()).to_table()
+
+    def latest(self) -> dict:
+        """{object: (its latest row as a dict, [every file holding a row of it])}."""
+        import pyarrow.parquet as pq
+
+        rows = {}
+        for path in self.files():
+            for row in pq.read_table(path, schema=_schema()).to_pylist():
+                rows.setdefault(row["object"], []).append((row["finished_at"], str(path), row))
+        out = {}
+        for obj, entries in rows.items():
+            entries.sort(key=lambda e: (e[0], e[1]))
+            out[obj] = (entries[-1][2], [Path(e[1]) for e in entries])
+        return out
+
+    def replace(self, row: dict, older: list[Path]) -> None:
+        """Writes a retried object's new row, then removes the files of its older rows (a crash in
+        between leaves both; read_results keeps the latest)."""
+        self.write(row)
+        for path in older:
+            path.unlink(missing_ok=True)
+
+
+def read_results(out: Path):
+    """The batch's results as one pyarrow Table: one row per object, its latest, in object order."""
+    import pyarrow as pa
+
+    latest = ResultStore(out).latest()
+    rows = [latest[k][0] for k in sorted(latest)]
+    return pa.Table.from_pylist(rows, schema=_schema())
+
+
+def _one_line(e: BaseException) -> str:
+    text = str(e).strip()
+    return f"{type(e).__name__}: {text.splitlines()[0] if text else ''}".rstrip(": ")
+
+
+def run_object(scenario_yaml: str, learned, demo, object_id: str, seed: int, partial: bool) -> dict:
+    """One object's transfer trial (the body of a Ray task): a result row. An exception of the
+    pipeline is caught into the row's `error`; only the death of the process escapes."""
+    import resource
+    import socket
+
+    t0 = time.perf_counter()
+    row = {"object": object_id, "demo": demo.name, "hand": learned.hand_id, "seed": seed, "partial": partial}
+    try:
+        from pipeline.evaluate import run_trial
+        from pipeline.scenario import load_scenario
+
+        scenario = load_scenario(text=scenario_yaml)
+        t = run_trial(scenario, learned, demo, object_id, seed, "transfer", partial=partial)
+        row.update(
+            success=bool(t.success),
+            failure_mode=t.failure_mode,
+            lift_m=float(t.lift_m),
+            plan_s=float(t.plan_s),
+            refine_s=float(t.refine_s),
+            sim_s=float(t.sim_s),
+            rest_pose=int(t.rest_pose),
+            yaw_deg=float(t.yaw_deg),
+            fingers=",".join(t.fingers),
+        )
+    except Exception as e:  # noqa: BLE001 - a batch records every failure of an object and goes on
+        row.update(success=False, failure_mode="error", error=_one_line(e))
+    row.update(
+        worker_pid=os.getpid(),
+        worker_node=socket.gethostname(),
+        worker_peak_rss_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+        task_s=time.perf_counter() - t0,
+    )
+    return row
+
+
+def start_ray(address: str | None, workers: int | None):
+    """Connects to the cluster at `address`, or starts a local Ray of `workers` CPUs (default: all)
+    whose servers listen on 127.0.0.1 only, without the dashboard. Returns the ray module."""
+    if address is None:
+        # Ray binds its servers to the node's address; off-cluster mode (this variable, read when
+        # ray is imported) makes that address 127.0.0.1, so nothing listens on another interface.
+        os.environ["RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"] = "0"
+    ray = _require("ray")
+
+    # Each task is one CPU: the compiled scorer runs one thread per task, not one per core per task.
+    runtime_env = {"env_vars": {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}}
+    for name in ("DRAKE_MODELS_DIR", "GRASP_TRANSFER_CACHE"):
+        if os.environ.get(name):
+            runtime_env["env_vars"][name] = os.environ[name]
+    try:
+        if address is None:
+            ray.init(
+                num_cpus=workers or os.cpu_count(),
+                include_dashboard=False,
+                dashboard_host="127.0.0.1",
+                _node_ip_address="127.0.0.1",
+                object_store_memory=256 * 1024**2,
+                log_to_driver=False,
+                runtime_env=runtime_env,
+                configure_logging=False,
+            )
+        else:
+            ray.init(address=address, runtime_env=runtime_env, log_to_driver=False, configure_logging=False)
+    except (ConnectionError, ValueError, RuntimeError) as e:
+        raise UserError(f"cannot start or reach Ray{' at ' + address if address else ''}: {e}") from None
+    if address is None:
+        # (The variable above is read when ray is first imported; if something imported ray before
+        # us, the node could have taken another address: then stop rather than listen on it.)
+        gcs = ray.get_runtime_context().gcs_address
+        if not gcs.startswith("127.0.0.1:"):
+            ray.shutdown()
+            raise UserError(f"the local Ray took the address {gcs}, not 127.0.0.1; start the batch in a fresh process")
+    return ray
+
+
+def plan_batch(objects: list[str], store: ResultStore, retry_errors: bool) -> tuple[list[str], dict]:
+    """(the objects to run, {retried object: the files of its older rows, removed once its new row
+    is written}). An object with a result is skipped, unless retry_errors and its result is an error."""
+    latest = store.latest()
+    todo, older = [], {}
+    for obj in objects:
+        if obj not in latest:
+            todo.append(obj)
+        elif retry_errors and latest[obj][0]["error"] is not None:
+            todo.append(obj)
+            older[obj] = latest[obj][1]
+    return todo, older
+
+
+def run_batch(
+    scenario,
+    demo_name: str,
+    objects: list[str],
+    out: Path,
+    address: str | None = None,
+    workers: int | None = None,
+    partial: bool = False,
+    retry_errors: bool = False,
+    progress=None,
+    max_in_flight: int | None = None,
+) -> dict:
+    """Runs the objects' transfer trials on Ray; returns a summary {objects, skipped, ran, succeeded,
+    failed, errors, seconds, objects_per_min, peak_rss_mb_per_worker}.
+
+    scenario.hand is the hand. progress: called with (done, total, successes, failures, per_min)
+    after each result. max_in_flight: tasks submitted at once (default: 2 per CPU), so that a
+    dataset of thousands never floods the scheduler.
+    """
+    from pydrake.common.yaml import yaml_dump_typed
+
+    from pipeline.demonstration import load_demonstration
+    from pipeline.learn import learn
+
+    store = ResultStore(out)
+    todo, older = plan_batch(objects, store, retry_errors)
+    summary = {"objects": len(objects), "skipped": len(objects) - len(todo), "ran": 0, "succeeded": 0}
+    summary.update(failed=0, errors=0, seconds=0.0, objects_per_min=0.0, peak_rss_mb_per_worker={})
+    if not todo:
+        return summary
+    demo = load_demonstration(demo_name, scenario.hand)
+    learned = learn(demo, scenario, partial=False)
+    scenario_yaml = yaml_dump_typed(scenario)
+    ray = start_ray(address, workers)
+    try:
+        task = ray.remote(num_cpus=1, max_retries=1)(run_object)
+        learned_ref, demo_ref = ray.put(learned), ray.put(demo)
+        limit = max_in_flight or 2 * int(ray.cluster_resources().get("CPU", 1))
+        queue = list(todo)
+        pending = {}
+        t0 = time.perf_counter()
+
+        def submit():
+            while queue and len(pending) < limit:
+                obj = queue.pop(0)
+                seed = object_seed(scenario.seed, obj)
+                pending[task.remote(scenario_yaml, learned_ref, demo_ref, obj, seed, partial)] = (obj, seed)
+
+        submit()
+        while pending:
+            ready, _ = ray.wait(list(pending), num_returns=1)
+            for ref in ready:
+                obj, seed = pending.pop(ref)
+                try:
+                    row = ray.get(ref)
+                except Exception as e:  # noqa: BLE001 - the worker died (twice) or Ray failed the task
+                    row = {"object": obj, "demo": demo.name, "hand": learned.hand_id, "seed": seed}
+                    row.update(success=False, failure_mode="error", error=_one_line(e))
+                    row.update(partial=partial)
+                row["finished_at"] = time.time()
+                if obj in older:
+                    store.replace(row, older.pop(obj))
+                else:
+                    store.write(row)
+                summary["ran"] += 1
+                if row.get("success"):
+                    summary["succeeded"] += 1
+                elif row.get("error"):
+                    summary["errors"] += 1
+                else:
+                    summary["failed"] += 1
+                if row.get("worker_pid") is not None:
+                    key = f"{row.get('worker_node')}:{row['worker_pid']}"
+                    peak = summary["peak_rss_mb_per_worker"]
+                    peak[key] = max(peak.get(key, 0.0), float(row["worker_peak_rss_mb"]))
+                elapsed = time.perf_counter() - t0
+                summary["seconds"] = elapsed
+                summary["objects_per_min"] = 60.0 * summary["ran"] / max(elapsed, 1e-9)
+                if progress is not None:
+                    done = summary["skipped"] + summary["ran"]
+                    bad = summary["failed"] + summary["errors"]
+                    progress(done, len(objects), summary["succeeded"], bad, summary["objects_per_min"])
+            submit()
+    finally:
+        ray.shutdown()
+    return summary

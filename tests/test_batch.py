@@ -1,0 +1,161 @@
+"""Batches on Ray (issue 10): the result store, resuming, and a batch that loses a worker and its driver."""
+
+import ipaddress
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import psutil
+import pytest
+
+from pipeline.batch import ResultStore, find_objects, object_seed, plan_batch, read_results
+from pipeline.errors import UserError
+from pipeline.random_objects import KINDS, random_object, write_random_objects
+
+SMALL = "{planning: {optimise: {candidates: 60, initial_samples: 600, steps: 40}, query: {n_kernels: 2000}}}"
+
+
+def _row(obj, **kw):
+    return {"object": obj, "demo": "d", "hand": "h", "seed": 1, "success": False, "finished_at": time.time(), **kw}
+
+
+def test_store_reads_as_one_table_and_a_retry_replaces_the_row(tmp_path):
+    store = ResultStore(tmp_path)
+    store.write(_row("a", success=True, lift_m=0.25))
+    store.write(_row("b", failure_mode="error", error="UserError: empty mesh"))
+    store.write(_row("c", failure_mode="slipped in lift"))
+    todo, older = plan_batch(["a", "b", "c", "d"], store, retry_errors=False)
+    assert todo == ["d"] and older == {}
+    todo, older = plan_batch(["a", "b", "c", "d"], store, retry_errors=True)
+    assert todo == ["b", "d"] and list(older) == ["b"]
+    store.replace(_row("b", success=True, lift_m=0.3), older["b"])
+    table = read_results(tmp_path)
+    assert table.column("object").to_pylist() == ["a", "b", "c"]
+    assert table.column("success").to_pylist() == [True, True, False]
+    assert store.read_all().num_rows == 3  # the errored row's file is gone
+    assert not list((tmp_path / "results").glob(".*"))  # no temporary file left
+
+
+def test_latest_row_wins_when_a_crash_left_two(tmp_path):
+    store = ResultStore(tmp_path)
+    store.write(_row("a", error="RuntimeError: x", finished_at=1.0))
+    store.write(_row("a", success=True, finished_at=2.0))
+    assert read_results(tmp_path).column("success").to_pylist() == [True]
+
+
+def test_objects_from_a_folder_or_a_pattern(tmp_path):
+    write_random_objects(tmp_path, 3, seed=4)
+    (tmp_path / "notes.txt").write_text("not an object")
+    by_folder = find_objects(str(tmp_path))
+    assert len(by_folder) == 3 and all(p.endswith(".obj") for p in by_folder)
+    assert find_objects(str(tmp_path / "*_0001.obj")) == [by_folder[1]]
+    with pytest.raises(UserError, match="no object files"):
+        find_objects(str(tmp_path / "*.stl"))
+    assert object_seed(0, by_folder[0]) == object_seed(0, by_folder[0]) != object_seed(1, by_folder[0])
+
+
+def test_random_objects_are_graspable_sizes_and_repeatable():
+    import numpy as np
+
+    for kind in KINDS:
+        _, params, mesh = random_object(np.random.default_rng(3), kind)
+        assert mesh.is_watertight, kind
+        assert 0.02 <= min(mesh.extents[:2]) and max(mesh.extents) <= 0.23, (kind, mesh.extents)
+        assert abs(mesh.bounds[0, 2]) < 1e-9
+    a = random_object(np.random.default_rng(5))
+    b = random_object(np.random.default_rng(5))
+    assert a[0] == b[0] and a[1] == b[1]
+
+
+def _batch(out, objects, *extra):
+    cmd = [sys.executable, "-m", "pipeline.cli", "batch", "--demo", "power-coke_bottle", "--objects", str(objects)]
+    cmd += ["--out", str(out), "--workers", "2", "--scenario-text", SMALL, *extra]
+    return subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+
+
+def _tree(pid):
+    try:
+        p = psutil.Process(pid)
+        return [p, *p.children(recursive=True)]
+    except psutil.NoSuchProcess:
+        return []
+
+
+def _loopback(ip: str) -> bool:
+    a = ipaddress.ip_address(ip)
+    return (a.ipv4_mapped or a).is_loopback if a.version == 6 else a.is_loopback
+
+
+def _wait_for(predicate, timeout):
+    t0 = time.time()
+    while time.time() - t0 < timeout:
+        found = predicate()
+        if found:
+            return found
+        time.sleep(0.2)
+    raise AssertionError(f"not within {timeout} s")
+
+
+@pytest.mark.slow
+def test_batch_loses_a_worker_and_its_driver_and_ends_with_one_result_per_object(tmp_path):
+    """A real local Ray: a task's worker is killed midway (Ray reruns the task), a broken mesh is
+    recorded as an error, the driver is killed after the first results; the rerun finishes the rest
+    and keeps what was written; --retry-errors reruns only the error. Ray listens on 127.0.0.1 only."""
+    objects = tmp_path / "objects"
+    write_random_objects(objects, 5, seed=11)
+    (objects / "broken.obj").write_text("this is not a mesh\n")
+    expected = set(find_objects(str(objects)))
+    out = tmp_path / "out"
+
+    # 1. Kill one task's worker process as soon as one runs; meanwhile check what Ray listens on.
+    proc = _batch(out, objects)
+    try:
+
+        def running_task():
+            return [p for p in _tree(proc.pid) if p.is_running() and "ray::run_object" in " ".join(p.cmdline())]
+
+        (victim, *_) = _wait_for(running_task, 120)
+        listening = set()
+        for p in _tree(proc.pid):
+            try:
+                listening |= {c.laddr.ip for c in p.net_connections(kind="inet") if c.status == psutil.CONN_LISTEN}
+            except psutil.Error:
+                pass
+        assert listening and all(_loopback(ip) for ip in listening), listening
+        victim.kill()
+        # 2. Kill the driver (and its Ray) once two results are on disk.
+        _wait_for(lambda: len(list((out / "results").glob("*.parquet"))) >= 2, 300)
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait(timeout=60)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    written = {p.name for p in (out / "results").glob("*.parquet")}
+    first = read_results(out).to_pylist()
+    assert 2 <= len(first) < len(expected), "the driver was to die midway"
+
+    # 3. Rerun: the finished results are kept as they were, the rest is done.
+    rerun = _batch(out, objects)
+    stdout, stderr = rerun.communicate(timeout=600)
+    assert rerun.returncode == 0, stderr
+    assert f"{len(first)} had a result" in stdout, stdout
+    assert written <= {p.name for p in (out / "results").glob("*.parquet")}
+    rows = read_results(out).to_pylist()
+    assert {r["object"] for r in rows} == expected and len(rows) == len(expected)
+    assert ResultStore(out).read_all().num_rows == len(expected)  # exactly one row per object
+    broken = [r for r in rows if r["object"].endswith("broken.obj")]
+    assert broken[0]["error"].startswith("UserError") and not broken[0]["success"]
+    for r in rows:
+        if r["error"] is None:
+            assert r["failure_mode"] is None or r["failure_mode"] != "error"
+            assert r["plan_s"] > 0 and r["worker_peak_rss_mb"] > 100
+
+    # 4. --retry-errors reruns the broken mesh alone; one row per object still.
+    retry = _batch(out, objects, "--retry-errors")
+    stdout, stderr = retry.communicate(timeout=600)
+    assert retry.returncode == 0, stderr
+    assert f"{len(expected) - 1} had a result, 1 ran" in stdout, stdout
+    table = ResultStore(out).read_all()
+    assert table.num_rows == len(expected) and sorted(table.column("object").to_pylist()) == sorted(expected)
