@@ -3,7 +3,7 @@
 name: handle-mug_1
 hand: dlr_hand_2
 grasp_type: handle
-source: 'recorded in Drake simulation by grasp-transfer record (fingers touching at h_g: index, thumb)'
+source: 'recorded in Drake simulation by grasp-transfer record (fingers touching at h_g: index, middle, thumb)'
 object:
   id: mug_1
   rest_pose: 0
@@ -11,7 +11,7 @@ object:
   yaw_deg: 90.0
 recording:
   X_PH:
-    xyz: [0.250765, 0.03, 0.09]
+    xyz: [0.240765, 0.03, 0.095]
     rpy_deg: [-90.0, -0.0, 90.0]
   approach_distance: 0.06
   approach_direction_H: [0.0, 0.0, 1.0]
@@ -20,16 +20,16 @@ recording:
 approach:
 - label: h_t
   X_WH:
-    xyz: [0.07, 0.190765, 0.09]
+    xyz: [0.07, 0.180765, 0.095]
     rpy_deg: [-90.0, -0.0, 180.0]
   joints: {thumb_j0: 0.0, thumb_j1: 0.0, thumb_j2: 0.0, index_j0: 0.0, index_j1: 0.1, index_j2: 0.0, middle_j0: 0.0,
     middle_j1: 0.1, middle_j2: 0.0, ring_j0: 0.0, ring_j1: 1.2, ring_j2: 1.2}
 - label: h_g
   X_WH:
-    xyz: [0.07, 0.130765, 0.09]
+    xyz: [0.07, 0.120765, 0.095]
     rpy_deg: [-90.0, -0.0, 180.0]
-  joints: {thumb_j0: 0.061014, thumb_j1: 0.607712, thumb_j2: 0.672341, index_j0: 0.087928, index_j1: 0.372003, index_j2: 0.868238,
-    middle_j0: -8.0e-06, middle_j1: 0.700484, middle_j2: 0.899682, ring_j0: -2.0e-06, ring_j1: 1.199982, ring_j2: 1.199994}
+  joints: {thumb_j0: 0.046205, thumb_j1: 0.142847, thumb_j2: 0.420005, index_j0: 0.213927, index_j1: 0.235215, index_j2: 0.651474,
+    middle_j0: 0.221738, middle_j1: 0.321374, middle_j2: 0.729032, ring_j0: 1.8e-05, ring_j1: 1.199906, ring_j2: 1.200004}
   X_WO:
-    xyz: [0.05035, -0.152879, 0.030565]
-    rpy_deg: [-49.4819, -4.5021, 45.0466]
+    xyz: [0.03256, -0.134844, 0.056272]
+    rpy_deg: [-18.7636, 26.1427, 90.0222]
