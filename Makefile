@@ -2,7 +2,7 @@
 VENV ?= .venv
 BIN := $(VENV)/bin
 
-.PHONY: setup demo test lint format models objects bench-fk clean
+.PHONY: setup demo test lint format models objects bench-fk bench-batch clean
 
 setup:
 	@VENV=$(VENV) bash scripts/setup.sh
@@ -34,6 +34,10 @@ objects: setup
 
 bench-fk: setup
 	$(BIN)/grasp-transfer bench-fk
+
+# Batch throughput on Ray with 1 and 2 local workers, side by side (about 10 minutes here).
+bench-batch: setup
+	$(BIN)/grasp-transfer bench-batch --count 24 --workers 1 2
 
 clean:
 	rm -rf $(VENV) results .pytest_cache .ruff_cache

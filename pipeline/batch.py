@@ -337,3 +337,41 @@ def run_batch(
     finally:
         ray.shutdown()
     return summary
+
+
+def benchmark(scenario, demo_name: str, count: int = 24, workers=(1, 2), seed: int = 0, folder: Path | None = None):
+    """Throughput of the same batch with each number of local workers, side by side in one run:
+    `count` random objects (pipeline.random_objects, `seed`), a fresh results folder and a cold
+    object cache per run (so that no run reuses another's decompositions). Returns
+    [{workers, objects, seconds, objects_per_min, succeeded, errors, peak_rss_mb_per_worker}, ...]."""
+    import tempfile
+
+    from pipeline.random_objects import write_random_objects
+
+    root = Path(folder or tempfile.mkdtemp(prefix="grasp-transfer-bench-batch-"))
+    objects = [str(p.resolve()) for p in write_random_objects(root / "objects", count, seed)]
+    cache = os.environ.get("GRASP_TRANSFER_CACHE")
+    rows = []
+    try:
+        for n in workers:
+            os.environ["GRASP_TRANSFER_CACHE"] = str(root / f"cache-{n}")
+            t0 = time.perf_counter()
+            s = run_batch(scenario, demo_name, objects, root / f"out-{n}", workers=n)
+            wall = time.perf_counter() - t0
+            rows.append(
+                {
+                    "workers": n,
+                    "objects": s["ran"],
+                    "seconds": wall,
+                    "objects_per_min": 60.0 * s["ran"] / wall,
+                    "succeeded": s["succeeded"],
+                    "errors": s["errors"],
+                    "peak_rss_mb_per_worker": s["peak_rss_mb_per_worker"],
+                }
+            )
+    finally:
+        if cache is None:
+            os.environ.pop("GRASP_TRANSFER_CACHE", None)
+        else:
+            os.environ["GRASP_TRANSFER_CACHE"] = cache
+    return rows

@@ -492,6 +492,28 @@ def cmd_batch(args) -> int:
     return 0
 
 
+def cmd_bench_batch(args) -> int:
+    from pipeline.batch import benchmark
+
+    scenario = _scenario(args)
+    logging.getLogger("drake").setLevel(logging.WARNING)
+    rows = benchmark(scenario, args.demo, args.count, args.workers, args.seed)
+    if args.json:
+        print(json.dumps(rows, indent=2))
+        return 0
+    print(f"{args.count} random objects (seed {args.seed}), demonstration {args.demo}, cold object cache per run:")
+    for r in rows:
+        peak = ", ".join(f"{mb:.0f}" for mb in sorted(r["peak_rss_mb_per_worker"].values()))
+        print(
+            f"  {r['workers']} worker(s): {r['objects']} objects in {r['seconds']:.0f} s = "
+            f"{r['objects_per_min']:.1f} objects/min ({r['succeeded']} lifted, {r['errors']} errors); "
+            f"peak memory per worker {peak} MiB"
+        )
+    if len(rows) > 1:
+        print(f"  ratio {rows[-1]['objects_per_min'] / rows[0]['objects_per_min']:.2f}x")
+    return 0
+
+
 def cmd_random_objects(args) -> int:
     from pipeline.random_objects import write_random_objects
 
@@ -566,6 +588,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=cmd_batch)
+
+    p = sub.add_parser("bench-batch", help="batch throughput with 1 and 2 local workers, side by side")
+    _add_scenario_args(p)
+    p.add_argument("--demo", default="power-coke_bottle", help="demonstration (default: power-coke_bottle)")
+    p.add_argument("--hand", help="hand id (default: the scenario's, dlr_hit_2)")
+    p.add_argument("--count", type=int, default=24, help="random objects per run")
+    p.add_argument("--workers", type=int, nargs="+", default=[1, 2], help="worker counts, run in turn")
+    p.add_argument("--seed", type=int, default=0, help="seed of the random objects")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_bench_batch)
 
     p = sub.add_parser("random-objects", help="write random procedural objects (meshes) for batches")
     p.add_argument("--count", type=int, required=True)

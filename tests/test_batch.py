@@ -159,3 +159,25 @@ def test_batch_loses_a_worker_and_its_driver_and_ends_with_one_result_per_object
     assert f"{len(expected) - 1} had a result, 1 ran" in stdout, stdout
     table = ResultStore(out).read_all()
     assert table.num_rows == len(expected) and sorted(table.column("object").to_pylist()) == sorted(expected)
+
+
+@pytest.mark.parametrize(
+    "args, needle",
+    [
+        (["--objects", "/no/such/folder/*.obj"], "no object files"),
+        (["--objects", "{objects}", "--demo", "no_such_demo"], "no_such_demo"),
+        (["--objects", "{objects}", "--workers", "0"], "--workers"),
+    ],
+)
+def test_batch_bad_input_is_one_line_exit_2_and_writes_nothing(tmp_path, args, needle):
+    write_random_objects(tmp_path / "objects", 1)
+    args = [a.replace("{objects}", str(tmp_path / "objects")) for a in args]
+    if "--demo" not in args:
+        args += ["--demo", "power-coke_bottle"]
+    out = tmp_path / "out"
+    r = subprocess.run(
+        [sys.executable, "-m", "pipeline.cli", "batch", *args, "--out", str(out)], capture_output=True, text=True
+    )
+    lines = [line for line in r.stderr.splitlines() if line.strip()]
+    assert r.returncode == 2 and len(lines) == 1 and needle in lines[0], r.stderr
+    assert not out.exists()
