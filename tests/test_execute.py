@@ -77,6 +77,32 @@ def test_wilson_interval_and_tables():
     assert "Table I" in text and "Table II" in text and "2/4" in text and "slipped in lift" in text
 
 
+def test_experiment1_has_the_papers_rows_for_both_dlr_hands():
+    """evaluation-protocol.md's Experiment 1 table: the DLR-HIT II rows and the DLR Hand II (Justin)
+    rows, each demonstration loading for its own hand."""
+    from pipeline.evaluate import PROTOCOLS, Trial
+
+    rows = PROTOCOLS["experiment1"].pairs
+    by_hand = {}
+    for demo_name, objects, hand in rows:
+        assert load_demonstration(demo_name, hand).hand == hand
+        by_hand.setdefault(hand, {})[demo_name] = objects
+    assert by_hand["dlr_hand_2"] == {
+        "handle-mug_1": ["mug_2"],
+        "handle-mug_2": ["mug_1"],
+        "top-mug_1": ["water_glass", "mug_2", "mug_3"],
+        "pinch_support-coke_bottle": ["tablet_tube"],
+    }
+    assert len(by_hand["dlr_hit_2"]) == 6
+    # With trials of two hands, Table II names each pair's hand.
+    ts = [
+        Trial("mug_2", d, "novel", 0, "transfer", True, None, 0.25, 3.0, 0.2, 2.0, 0, 0.0, hand=h)
+        for d, h in (("handle-mug_1", "dlr_hand_2"), ("handle-mug_1", "dlr_hit_2"))
+    ]
+    text = tables(ts)
+    assert "dlr_hand_2/handle-mug_1" in text and "dlr_hit_2/handle-mug_1" in text
+
+
 def test_evaluate_cli_rejects_a_bad_object_before_any_trial(tmp_path):
     from pipeline.cli import main
 
