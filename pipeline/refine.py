@@ -228,7 +228,13 @@ class Workcell:
         for seed in seeds:
             q0[self.arm_index] = seed
             prog.SetInitialGuess(q, q0)
-            result = Solve(prog)
+            try:
+                result = Solve(prog)
+            except RuntimeError:
+                # Drake's distance gradient can fail an assertion for two boxes exactly touching
+                # (BoxBoxGradient, e.g. the Allegro's boxes on a box-shaped object); that start
+                # is lost, not the trial: the next restart begins elsewhere.
+                continue
             if result.is_success():
                 return result.GetSolution(q)[self.arm_index]
         return None

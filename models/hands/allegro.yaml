@@ -32,5 +32,6 @@ mount:
 # The thumb turned to oppose the fingers (joint_12 is its rotation towards the palm).
 open_preshape:
   joint_12: 1.0
-# Drake's Allegro model limits every joint to 0.7 N m, so the drives saturate in a squeeze.
-gains: {kp: 1.5, kd: 0.03}
+# Drake's Allegro model limits every joint to 0.7 N m: a stiff drive reaches that limit 0.18 rad past
+# contact (at kp 1.5 the power grasp lifted 1 of 11 YCB trials, at 4.0 3 of 12; noise-level, kept).
+gains: {kp: 4.0, kd: 0.05}
