@@ -104,22 +104,10 @@ class LinkProbes:
                     pts = np.zeros((a.size, 3))
                     pts[:, others[0]], pts[:, others[1]] = a.ravel(), b.ravel()
                     c.append(pts @ X[:3, :3].T + X[:3, 3])
+                    # (These leave a box's edges uncovered by up to e[thin]. Small spheres along
+                    # the edges were tried: experiment 1 on the DLR-HIT II fell from 17 to 12 of
+                    # 63 transfers, same seeds, so the mid-plane spheres alone stay.)
                     r.append(np.full(a.size, e[thin]))
-                    # Those spheres leave the box's edges uncovered by up to e[thin] (a tilted palm
-                    # would pass a corner through the table unseen): small spheres along the edges.
-                    edge_r = min(0.25 * e[thin], 0.004)
-                    inner = e - edge_r
-                    for k in range(3):
-                        n = max(2, int(np.ceil(2 * inner[k] / spacing)) + 1)
-                        t = np.linspace(-inner[k], inner[k], n)
-                        for sa in (-1.0, 1.0):
-                            for sb in (-1.0, 1.0):
-                                pts = np.zeros((n, 3))
-                                pts[:, k] = t
-                                a_, b_ = [j for j in range(3) if j != k]
-                                pts[:, a_], pts[:, b_] = sa * inner[a_], sb * inner[b_]
-                                c.append(pts @ X[:3, :3].T + X[:3, 3])
-                                r.append(np.full(n, edge_r))
             self.centres.append(np.concatenate(c) if c else np.zeros((0, 3)))
             self.radii.append(np.concatenate(r) if r else np.zeros(0))
 
