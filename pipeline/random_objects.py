@@ -1,7 +1,7 @@
 """Procedural novel objects with random proportions, to exercise batches on hundreds of objects.
 
-Each object is one of a few shape families (box, cylinder, capsule, frustum, ellipsoid, prism,
-bottle), sized for a hand with fingers about 0.1 m long: 3-9 cm across, 4-22 cm tall. Meshes are
+Each object is one of a few shape families (box, cylinder, dome-topped cylinder, frustum, ellipsoid,
+prism, bottle), sized for a hand with fingers about 0.1 m long: 3-9 cm across, 4-22 cm tall. Meshes are
 written as OBJ files in metres, the base on z = 0; load_object makes them watertight, decomposes
 them and finds their resting poses like any user mesh. The same seed gives the same objects.
 """
@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-KINDS = ("box", "cylinder", "capsule", "frustum", "ellipsoid", "prism", "bottle")
+KINDS = ("box", "cylinder", "dome", "frustum", "ellipsoid", "prism", "bottle")
 
 
 def random_object(rng: np.random.Generator, kind: str | None = None):
@@ -27,10 +27,15 @@ def random_object(rng: np.random.Generator, kind: str | None = None):
     elif kind == "cylinder":
         params = {"diameter": width, "height": height}
         mesh = trimesh.creation.cylinder(radius=width / 2, height=height, sections=48)
-    elif kind == "capsule":
-        height = max(height, width + 0.01)
+    elif kind == "dome":
+        # A cylinder with a hemispherical top and a flat base (a capsule would rest nowhere: it rolls).
+        height = max(height, width / 2 + 0.02)
         params = {"diameter": width, "height": height}
-        mesh = trimesh.creation.capsule(height=height - width, radius=width / 2, count=[24, 24])
+        cap = trimesh.creation.icosphere(subdivisions=3, radius=width / 2)
+        cap.apply_translation([0.0, 0.0, height - width / 2])
+        body = _frustum(width / 2, width / 2, height - width / 2)
+        top = cap.vertices[cap.vertices[:, 2] >= height - width / 2]
+        mesh = trimesh.convex.convex_hull(np.vstack([body.vertices, top]))
     elif kind == "frustum":
         top = float(rng.uniform(0.5, 1.0)) * width
         params = {"bottom_diameter": width, "top_diameter": top, "height": height}
