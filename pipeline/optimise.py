@@ -63,8 +63,8 @@ class OptimiseConfig:
     approach_weight: float = 0.0
     # The same for the table alone (when approach_weight is 0): an open hand that would have to pass
     # through the table to come to the grasp cannot (the Allegro's long thumb opened under a short
-    # can). Off by default: at 1.0 the Allegro's power grasp on the tomato soup can lifted 1/4 (0/2
-    # without), but the handle self-transfer on mug 1 moved 30 mm off the demonstration (seed 1).
+    # can). Off by default: at 1.0 the Allegro's power grasp lifted the tomato soup can 1/3 (0/3
+    # without, seeds 0-2), but the handle self-transfer on mug 1 moved 30 mm off the demonstration.
     approach_table_weight: float = 0.0
     # Depth (m) the open hand may graze the object by at the pre-grasp, as refine.approach_penetration.
     approach_tolerance: float = 0.004
