@@ -301,8 +301,8 @@ def run_trials(
         except (UserError, ValueError, RuntimeError) as e:
             # A trial that raises is recorded as failed, with its error, and the run goes on.
             split = "training" if o == demo.object.id else "novel"
-            t = Trial(o, demo.name, split, s, m, False, "error", 0.0, 0.0, 0.0, 0.0, -1, 0.0, hand=h)
-            t.error = f"{type(e).__name__}: {e}"
+            error = f"{type(e).__name__}: {e}"
+            t = Trial(o, demo.name, split, s, m, False, "error", 0.0, 0.0, 0.0, 0.0, -1, 0.0, error=error, hand=h)
         if out is not None and t.html is not None:
             name = f"{h}__{d}" if several_hands else d
             write_text_atomically(Path(out) / f"{name}__{_short(o)}__{m}__seed{s}.html", t.html)
