@@ -294,11 +294,13 @@ def score_poses(p, q, link, g_origin, g_dims, g_cell, g_span, g_off, starts, kp,
 def score_batch(
     X_WH, angles, parent, column, A,
     link_body, g_origin, g_dims, g_cell, g_span, g_off, starts, kp, kq, klw, consts,
-    probe_c, probe_r, probe_body, s_origin, s_h, s_dims, s_val, table_z,
+    probe_c, probe_r, probe_body, s_origin, s_h, s_dims, s_val, table_z, probe_r_table,
 ):  # fmt: skip
-    """Per-link log query densities (n, L) and penetration depth (n,) summed over probes (m).
+    """Per-link log query densities (n, L), the probes' penetration depth into the object (n,) and
+    their depth below the table top (n,), each summed over probes (m).
 
-    X_WH (n, 4, 4) wrist poses; angles (n, F) every driven joint, coupling applied.
+    X_WH (n, 4, 4) wrist poses; angles (n, F) every driven joint, coupling applied; probe_r the radii
+    against the object, probe_r_table against the table.
     """
     n = X_WH.shape[0]
     n_links = link_body.shape[0]
@@ -307,6 +309,7 @@ def score_batch(
     # (one pose at a time, which LLVM vectorises better than the whole score in one loop body).
     pose = np.empty((n, n_links, 7))
     depth = np.zeros(n)
+    table = np.zeros(n)
     for i in prange(n):
         X = np.empty((n_bodies, 3, 4))
         _forward(X_WH[i], angles[i], parent, column, A, X)
@@ -315,20 +318,21 @@ def score_batch(
             pose[i, link, 0], pose[i, link, 1], pose[i, link, 2] = R[0, 3], R[1, 3], R[2, 3]
             pose[i, link, 3], pose[i, link, 4], pose[i, link, 5], pose[i, link, 6] = _quat_of(R)
         d = 0.0
+        b = 0.0
         for k in range(probe_c.shape[0]):
             R = X[probe_body[k]]
             c = probe_c[k]
             x = R[0, 0] * c[0] + R[0, 1] * c[1] + R[0, 2] * c[2] + R[0, 3]
             y = R[1, 0] * c[0] + R[1, 1] * c[1] + R[1, 2] * c[2] + R[1, 3]
             z = R[2, 0] * c[0] + R[2, 1] * c[1] + R[2, 2] * c[2] + R[2, 3]
-            r = probe_r[k]
-            below = table_z - (z - r)
+            below = table_z - (z - probe_r_table[k])
             if below > 0.0:
-                d += below
-            into = r - _sdf_at(x, y, z, s_origin, s_h, s_dims, s_val)
+                b += below
+            into = probe_r[k] - _sdf_at(x, y, z, s_origin, s_h, s_dims, s_val)
             if into > 0.0:
                 d += into
         depth[i] = d
+        table[i] = b
     per_link = np.empty((n, n_links))
     for j in prange(n * n_links):
         # Link-major, so that a thread reads one link's kernels (hundreds of kB) for many candidates in a row.
@@ -338,7 +342,7 @@ def score_batch(
             pose[i, link, 3], pose[i, link, 4], pose[i, link, 5], pose[i, link, 6], link,
             g_origin, g_dims, g_cell, g_span, g_off, starts, kp, kq, klw, consts,
         )  # fmt: skip
-    return per_link, depth
+    return per_link, depth, table
 
 
 @njit(parallel=True, fastmath=True, cache=True)

@@ -421,15 +421,17 @@ def cmd_evaluate(args) -> int:
             raise UserError(f"{args.protocol} has no rows for hand {scenario.hand} (it has: {hands})")
         pairs = [(d, [load_demo_object(d, h), *objects], h) for d, objects, h in rows]
         partial, train_partial = partial or protocol.partial, train_partial or protocol.train_partial
+        other_poses = protocol.other_poses
     else:
         if not args.demo or not args.object:
             raise UserError("evaluate needs --demo and --object, or --protocol " + "|".join(PROTOCOLS))
         pairs = [(args.demo, args.object)]
+        other_poses = False
     methods = ("transfer", "baseline") if args.method == "both" else (args.method,)
     for m in methods:
         if m not in METHODS:
             raise UserError(f"--method must be one of {', '.join(METHODS)} or both")
-    noise = (0.0, 0.0)
+    noise = None  # the scenario's (evaluation.pose_noise_mm, pose_noise_deg)
     if args.pose_noise:
         try:
             mm, deg = (float(v) for v in args.pose_noise.split(","))
@@ -440,7 +442,7 @@ def cmd_evaluate(args) -> int:
     t0 = time.perf_counter()
     trials = run_trials(
         scenario, pairs, args.seeds, methods, noise, progress=_print_progress(args.quiet),
-        partial=partial, train_partial=train_partial,
+        partial=partial, train_partial=train_partial, other_poses=other_poses,
     )  # fmt: skip
     if args.json:
         _write_trials(Path(args.json), trials)
@@ -568,7 +570,10 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--seeds", type=int, default=3, help="trials per pair and method (resting pose, turn, planner)")
     p.add_argument("--method", default="both", help="transfer, baseline or both (default)")
-    p.add_argument("--pose-noise", metavar="MM,DEG", help="offset the planner's cloud by a random pose error")
+    p.add_argument(
+        "--pose-noise", metavar="MM,DEG",
+        help="the planner's localisation error: a random pose offset (default: the scenario's, 2,2; 0,0 for none)",
+    )  # fmt: skip
     p.add_argument("--partial", action="store_true", help="the planner sees two simulated depth views, not the mesh")
     p.add_argument("--train-partial", action="store_true", help="learn from two depth views too (implies --partial)")
     p.add_argument("--json", metavar="FILE", help="write every trial and the summary")

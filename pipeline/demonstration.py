@@ -58,10 +58,14 @@ class Recording:
     approach_distance: float = 0.08
     # Approach direction in H (unit vector the wrist moves along towards the grasp).
     approach_direction_H: list[float] = dataclasses.field(default_factory=lambda: [1.0, 0.0, 0.0])
-    # Joint values (rad) by name the hand opens to (unlisted: the hand's open pre-shape) ...
+    # Joint values (rad) by name the hand opens to (unlisted: the hand's open pre-shape).
     preshape: dict[str, float] = dataclasses.field(default_factory=dict)
-    # ... and closes towards, past contact (unlisted: the pre-shape value).
-    closed: dict[str, float] = dataclasses.field(default_factory=dict)
+    # The fingers that close on the object, by name (empty: every finger of the hand's closing
+    # section); the others keep their pre-shape.
+    grip_fingers: list[str] = dataclasses.field(default_factory=list)
+    # Closing speed (rad/s) of the recording: gentle, so that the fingers stop at contact without
+    # moving the object (a recording whose object moves is refused).
+    closing_speed: float = 0.3
 
 
 @dataclasses.dataclass
@@ -78,6 +82,11 @@ class Demonstration:
     approach: list[ApproachPoint] = dataclasses.field(default_factory=list)
     # What the approach was recorded from.
     recording: Recording = dataclasses.field(default_factory=Recording)
+    # The fingers that closed on the object and touch it at h_g: they close until contact and
+    # squeeze when a transfer executes this grasp type (empty: every finger of the hand's closing).
+    grip_fingers: list[str] = dataclasses.field(default_factory=list)
+    # How far the object moved (m, deg) from rest until h_g, as recorded.
+    object_motion: list[float] = dataclasses.field(default_factory=list)
     # Where it came from (a person, a recording run, a file).
     source: str = ""
 
@@ -163,13 +172,16 @@ def save_demonstration(demo: Demonstration, path: Path) -> None:
         "hand": demo.hand,
         "grasp_type": demo.grasp_type,
         "source": demo.source,
+        "grip_fingers": list(demo.grip_fingers),
+        "object_motion": [round(float(v), 4) for v in demo.object_motion],
         "object": dataclasses.asdict(demo.object),
         "recording": {
             "X_PH": pose(demo.recording.X_PH),
             "approach_distance": demo.recording.approach_distance,
             "approach_direction_H": [float(v) for v in demo.recording.approach_direction_H],
             "preshape": {k: float(v) for k, v in demo.recording.preshape.items()},
-            "closed": {k: float(v) for k, v in demo.recording.closed.items()},
+            "grip_fingers": list(demo.recording.grip_fingers),
+            "closing_speed": float(demo.recording.closing_speed),
         },
         "approach": [
             {"label": p.label, "X_WH": pose(p.X_WH), "joints": {k: round(float(v), 6) for k, v in p.joints.items()}}
@@ -210,14 +222,21 @@ def _vector(hand, values: dict, base: np.ndarray) -> np.ndarray:
     return q
 
 
+# A recording whose object moves more than this from rest until the fingers have all stopped on it
+# (m, degrees) is refused: the contact models must be learned with the object at rest.
+MAX_RECORDED_MOTION = (0.005, 5.0)
+
+
 def record(demo: Demonstration, scenario, meshcat=None):
     """Records a demonstration's approach in simulation; returns (demonstration with approach, Execution).
 
     The wrist goes from the pre-grasp (recording.approach_distance back along the approach) to the
-    grasp with the hand in its pre-shape, then the fingers close towards recording.closed. h_t is the
-    pre-grasp (wrist and pre-shape); h_g the wrist at the grasp and the fingers where they came to
-    rest on the object. The execution goes on to lift and hold, so it also tells whether the
-    demonstrated grasp holds. Raises UserError when the hand touches nothing.
+    grasp with the hand in its pre-shape; then the hand's closing controller closes the grip fingers
+    gently (recording.closing_speed) until contact stops each one. h_t is the pre-grasp (wrist and
+    pre-shape); h_g the wrist at the grasp and the fingers where contact stopped them, before the
+    squeeze. The execution goes on to squeeze, lift and hold, so it also tells whether the grasp
+    holds. Raises UserError when the hand touches nothing or the object moved more than
+    MAX_RECORDED_MOTION before h_g.
     """
     from pipeline.hand import load_hand
     from pipeline.objects import load_object
@@ -227,30 +246,43 @@ def record(demo: Demonstration, scenario, meshcat=None):
     model = load_object(demo.object.id)
     X_WP, X_WO = place_frames(demo, model)
     rec = demo.recording
+    unknown = [f for f in rec.grip_fingers if f not in hand.closing.fingers]
+    if unknown:
+        raise UserError(f"demonstration {demo.name}: grip_fingers names fingers hand {hand.id} cannot close: {unknown}")
     X_WH = X_WP @ _pose_matrix(rec.X_PH)
     direction = np.asarray(rec.approach_direction_H, float)
     direction /= np.linalg.norm(direction)
     X_WH_pre = X_WH.copy()
     X_WH_pre[:3, 3] -= rec.approach_distance * (X_WH[:3, :3] @ direction)
     q_open = _vector(hand, rec.preshape, hand.preshape_vector())
-    q_closed = _vector(hand, rec.closed, q_open)
-    motion = GraspMotion(X_WH_pre=X_WH_pre, X_WH=X_WH, q_open=q_open, q_closed=q_closed)
+    motion = GraspMotion(
+        X_WH_pre=X_WH_pre, X_WH=X_WH, q_open=q_open, fingers=list(rec.grip_fingers), closing_speed=rec.closing_speed
+    )
     try:
         execution = execute_grasp(scenario, str(model.sdf_path), X_WO, motion, meshcat=meshcat)
     except UnreachableError as e:
         raise UserError(f"demonstration {demo.name}: the {e} wrist pose is out of the arm's reach") from None
-    final = set(execution.closing_trace[-1][2]) if execution.closing_trace else set()
-    # Where the object and the hand actually were then: the arm's drives yield a little under
-    # contact and the fingers may have moved the object. The demonstration keeps the commanded wrist
-    # pose (what execution commands again) and the object's pose relative to it as it really was,
-    # so that learning sees the true hand-object relation.
-    X_WO_act, X_WH_act = execution.closing_trace[-1][3:5]
-    X_WO_g = X_WH @ np.linalg.inv(X_WH_act) @ X_WO_act
-    if not final:
+    closing = execution.plan.closing
+    # h_g: the last sample of the closing stage, every finger stopped by contact (or at its end).
+    at_g = [s for s in execution.closing_trace if s[0] <= closing.t_squeeze + 1e-9][-1]
+    _, q_g, touching, X_WO_act, X_WH_act = at_g
+    if not touching:
         raise UserError(f"demonstration {demo.name}: the hand touches nothing when it closes")
-    # The drives close past contact, so the fingers come to rest on the object's surface: that
-    # resting configuration is the contact configuration h_g.
-    q_g = execution.closing_trace[-1][1]
+    moved_m, moved_deg = _pose_change(X_WO, X_WO_act)
+    if moved_m > MAX_RECORDED_MOTION[0] or moved_deg > MAX_RECORDED_MOTION[1]:
+        raise UserError(
+            f"demonstration {demo.name}: the object moved {1000 * moved_m:.1f} mm and {moved_deg:.1f} degrees "
+            f"before the fingers had all stopped on it (at most {1000 * MAX_RECORDED_MOTION[0]:.0f} mm and "
+            f"{MAX_RECORDED_MOTION[1]:.0f} degrees): close more gently or place the hand better"
+        )
+    # Where the object and the hand actually were then: the arm's drives yield a little under
+    # contact. The demonstration keeps the commanded wrist pose (what execution commands again) and
+    # the object's pose relative to it as it really was, so that learning sees the true hand-object
+    # relation, with the object at rest.
+    X_WO_g = X_WH @ np.linalg.inv(X_WH_act) @ X_WO_act
+    # The grip fingers: those that closed and were stopped by contact, or touch at h_g.
+    stopped = set(execution.result.stopped_fingers) | set(touching)
+    closed = [f for f in (rec.grip_fingers or list(hand.closing.fingers)) if f in stopped]
 
     def point(label, X, q, X_WO=None):
         d = _pose_dict(X)
@@ -265,34 +297,39 @@ def record(demo: Demonstration, scenario, meshcat=None):
     recorded = dataclasses.replace(
         demo,
         approach=[point("h_t", X_WH_pre, q_open), point("h_g", X_WH, q_g, X_WO_g)],
+        grip_fingers=closed,
+        object_motion=[moved_m, moved_deg],
         source="recorded in Drake simulation by grasp-transfer record "
-        f"(fingers touching at h_g: {', '.join(sorted(final))})",
+        f"(fingers touching at h_g: {', '.join(sorted(touching))})",
     )
     return recorded, execution
 
 
-def execute_demonstration(demo: Demonstration, scenario, squeeze_gamma: float = -1.0, meshcat=None):
-    """Executes a recorded demonstration as a transfer would: pre-grasp h_t, approach to h_g, close
-    towards the hand model's extrapolated configuration h(squeeze_gamma), lift 25 cm, hold 2 s.
+def _pose_change(X_a: np.ndarray, X_b: np.ndarray) -> tuple[float, float]:
+    """(translation m, rotation deg) from pose X_a to X_b (4, 4)."""
+    R = X_a[:3, :3].T @ X_b[:3, :3]
+    angle = np.degrees(np.arccos(np.clip((np.trace(R) - 1) / 2, -1.0, 1.0)))
+    return float(np.linalg.norm(X_b[:3, 3] - X_a[:3, 3])), float(angle)
+
+
+def execute_demonstration(demo: Demonstration, scenario, meshcat=None, **kwargs):
+    """Executes a recorded demonstration as a transfer would: pre-grasp h_t, approach to h_g, the grip
+    fingers closing through h_g until contact, squeeze, lift, hold. kwargs go to execute_plan.
 
     Returns the Execution; its result says whether the object ended at least 0.20 m up.
     """
     from pipeline.hand import load_hand
-    from pipeline.kinematics import HandKinematics, make_hand_plant
     from pipeline.objects import load_object
     from pipeline.simulate import GraspMotion, execute_grasp
 
     hand = load_hand(demo.hand)
     model = load_object(demo.object.id)
     _, X_WO = place_frames(demo, model)
-    q_t, q_g = demo.joints("h_t", hand), demo.joints("h_g", hand)
-    plant, instance = make_hand_plant(hand)
-    kin = HandKinematics(plant, instance, hand)
-    q_squeeze = kin.clamp(((1 - squeeze_gamma) * q_g + squeeze_gamma * q_t)[None])[0]
     motion = GraspMotion(
         X_WH_pre=_pose_matrix(demo.point("h_t").X_WH),
         X_WH=_pose_matrix(demo.point("h_g").X_WH),
-        q_open=q_t,
-        q_closed=q_squeeze,
+        q_open=demo.joints("h_t", hand),
+        q_contact=demo.joints("h_g", hand),
+        fingers=list(demo.grip_fingers),
     )
-    return execute_grasp(scenario, str(model.sdf_path), X_WO, motion, meshcat=meshcat)
+    return execute_grasp(scenario, str(model.sdf_path), X_WO, motion, meshcat=meshcat, **kwargs)

@@ -1,11 +1,15 @@
 """The paper's evaluation in simulation (shared reference: evaluation-protocol.md): trials of a learned
 grasp on objects, each planned, refined and executed by physics, and the summary tables.
 
-A trial: the object rests on the table in one of its checked resting poses, turned at random about
-the vertical (by the trial's seed); the planner sees a dense cloud of it, optionally offset by a
-random pose error (localisation); plan -> refine (collision queries, IK) -> joint-space plan ->
-simulation. Success: the object's centre at least 0.20 m above its start after the hold, touched
-by at least two fingers. The method's figure stands beside a baseline's: the demonstration's wrist
+A trial: the object rests on the table in one of its checked resting poses (a training object in
+the demonstration's, or in its other ones as a row of their own), turned at random about the
+vertical (by the trial's seed); the planner sees a dense cloud of it (or two depth views), offset
+by a random pose error (localisation, scenario.evaluation: 2 mm and 2 degrees by default); plan ->
+refine (collision queries and IK against the object where the planner saw it) -> joint-space plan
+-> simulation, with the object's friction and mass drawn by the judge (pipeline.judge) from ranges
+the planner does not know. Success: the object's centre at least 0.20 m above its start after the
+hold, touched by at least two fingers; then the disturbance test (six pushes of 10 m_object N)
+says how many it survives. The method's figure stands beside a baseline's: the demonstration's wrist
 pose copied relative to the new object's bounding box, fingers closed the same way, through the same
 refinement and physics.
 """
@@ -19,6 +23,9 @@ import numpy as np
 from pipeline.errors import UserError
 
 METHODS = ("transfer", "baseline")
+# The rows of Table I: the demonstration's object in its demonstrated resting pose, the same object
+# in its other resting poses, and novel objects.
+SPLITS = ("training", "training, other poses", "novel")
 
 # Experiment 1 of the protocol: (demonstration, novel objects, hand). The training trials run each
 # demonstration on its own object. YCB objects join for the grasp types they suit. The DLR Hand II rows
@@ -62,6 +69,8 @@ class Protocol:
     # The test objects seen from two depth views (partial) and the demonstration's too (train_partial).
     partial: bool = False
     train_partial: bool = False
+    # The demonstration's object is also tried in its other resting poses, a row of its own.
+    other_poses: bool = True
 
 
 PROTOCOLS = {
@@ -94,6 +103,18 @@ class Trial:
     html: str | None = None
     # The hand that ran it (hand description id).
     hand: str = ""
+    # The judge's physics of this trial: the object's friction and the factor on its mass.
+    object_friction: float = 0.0
+    mass_scale: float = 1.0
+    # The executed grasp: the fraction of the demonstrated opening the hand arrived with; the normal
+    # force (N) of each finger on the object after the squeeze; the object's motion during the
+    # closing (mm, degrees) and before the squeeze (mm); the disturbance pushes survived (of 6).
+    opening: float | None = None
+    finger_forces_n: dict = dataclasses.field(default_factory=dict)
+    closing_motion_mm: float = 0.0
+    closing_motion_deg: float = 0.0
+    pushed_mm: float = 0.0
+    disturbances_survived: int | None = None
 
     def as_dict(self) -> dict:
         d = dataclasses.asdict(self)
@@ -118,10 +139,22 @@ def summary(trials: list[Trial]) -> dict:
     return {"trials": n, "successes": k, "success_rate": k / n if n else 0.0, "wilson95": list(wilson95(k, n))}
 
 
-def _placement(model, seed: int) -> tuple[int, float, np.random.Generator]:
-    """(resting pose index, yaw in degrees, the trial's generator) of a seed: its own resting pose and turn."""
+def _placement(model, seed: int, poses: list[int] | None = None) -> tuple[int, float, np.random.Generator]:
+    """(resting pose index, yaw in degrees, the trial's generator) of a seed: a resting pose among
+    `poses` (None: all of the object's) by the seed, and a random turn."""
     rng = np.random.default_rng(seed)
-    return seed % len(model.rest_poses), float(rng.uniform(-180.0, 180.0)), rng
+    poses = list(range(len(model.rest_poses))) if poses is None else poses
+    return poses[seed % len(poses)], float(rng.uniform(-180.0, 180.0)), rng
+
+
+def rest_poses_of(model, demo, split: str) -> list[int] | None:
+    """The resting poses a trial of `split` draws from: the demonstration's for "training", the
+    others for "training, other poses", all for "novel" (None)."""
+    if split == "training":
+        return [demo.object.rest_pose]
+    if split == "training, other poses":
+        return [k for k in range(len(model.rest_poses)) if k != demo.object.rest_pose]
+    return None
 
 
 def _pose_noise(rng: np.random.Generator, mm: float, deg: float, centre: np.ndarray) -> np.ndarray:
@@ -152,42 +185,57 @@ def run_trial(
     object_id: str,
     seed: int,
     method: str = "transfer",
-    pose_noise: tuple[float, float] = (0.0, 0.0),
+    pose_noise: tuple[float, float] | None = None,
     meshcat=None,
     partial: bool = False,
+    split: str | None = None,
 ) -> Trial:
     """One trial of a learned grasp on an object (bundled id, package:// URL or mesh file).
 
+    pose_noise: (mm, degrees) of the planner's localisation error (None: scenario.evaluation's).
     partial: the planner and the refinement's collision queries see only the cloud of two simulated
-    depth views (pipeline.sensing), never the true mesh; only the physics uses the true object."""
-    return run_trial_detailed(scenario, learned, demo, object_id, seed, method, pose_noise, meshcat, partial)[0]
+    depth views (pipeline.sensing), never the true mesh; only the physics uses the true object.
+    split: for the demonstration's own object, "training" (its demonstrated resting pose, the
+    default) or "training, other poses"."""
+    return run_trial_detailed(
+        scenario, learned, demo, object_id, seed, method, pose_noise, meshcat, partial, split=split
+    )[0]
 
 
 def run_trial_detailed(
-    scenario, learned, demo, object_id, seed, method="transfer", pose_noise=(0.0, 0.0), meshcat=None, partial=False,
-    progress=None,
+    scenario, learned, demo, object_id, seed, method="transfer", pose_noise=None, meshcat=None, partial=False,
+    progress=None, split=None,
 ) -> tuple[Trial, dict]:  # fmt: skip
-    """run_trial, and what its stages made: {"X_WO", "points", "normals" (the cloud the planner saw;
-    None for the baseline), "plan" (PlanResult or None), "refined" (Refined), "execution_s" (the
-    simulated plan's length, 0 when nothing was executed)}."""
+    """run_trial, and what its stages made: {"X_WO" (the true pose), "X_seen" (where the planner saw
+    it), "points", "normals" (the cloud the planner saw; None for the baseline), "plan" (PlanResult or
+    None), "refined" (Refined), "execution_s" (the simulated plan's length, 0 when nothing was
+    executed), "physics" (the judge's draw)}."""
     from pipeline.demonstration import _pose_matrix, place_frames
+    from pipeline.judge import draw_physics
     from pipeline.objects import load_object, object_cloud
     from pipeline.plan import hand_setup, object_pose, plan
     from pipeline.refine import Workcell, refine
     from pipeline.simulate import execute_plan
 
     model = load_object(object_id)
-    rest, yaw, rng = _placement(model, seed)
+    if split is None:
+        split = "training" if model.id == demo.object.id else "novel"
+    rest, yaw, rng = _placement(model, seed, rest_poses_of(model, demo, split))
     cfg = scenario.planning
+    judge = scenario.evaluation
+    if pose_noise is None:
+        pose_noise = (judge.pose_noise_mm, judge.pose_noise_deg)
+    # The judge's physics come from a stream of their own: the planner's draws never depend on them.
+    physics = draw_physics(judge, np.random.default_rng([seed, 0x6A7564]))
     # The object stands where the demonstration's stood (within the arm's reach for that grasp type).
     placed = dataclasses.replace(cfg, object_xy=list(demo.object.xy), object_rest_pose=rest, object_yaw_deg=yaw)
     X_WO = object_pose(model, placed)
-    split = "training" if model.id == demo.object.id else "novel"
     kin, _ = hand_setup(learned.hand_id)
     t0 = time.perf_counter()
     p = n = result = None
+    # Where the robot perceives the object: everything before execution sees it there.
+    X_seen = _pose_noise(rng, *pose_noise, _bbox_centre(model, X_WO)) @ X_WO
     if method == "transfer":
-        X_seen = _pose_noise(rng, *pose_noise, _bbox_centre(model, X_WO)) @ X_WO
         if partial:
             from pipeline.sensing import observe
 
@@ -195,12 +243,15 @@ def run_trial_detailed(
         else:
             p, n = object_cloud(model, X_seen, rng, spacing=cfg.cloud_spacing)
         result = plan(learned, p, n, scenario, rng, progress)
-        candidates = [(result.X_WH[c["representative"]], result.q[c["representative"]]) for c in result.clusters]
+        candidates = [
+            (result.X_WH[c["representative"]], result.q[c["representative"]], result.openings[c["representative"]])
+            for c in result.clusters
+        ]
     elif method == "baseline":
         demo_model = load_object(demo.object.id)
         _, X_WO_demo = place_frames(demo, demo_model)
         X_WH = _pose_matrix(demo.point("h_g").X_WH).copy()
-        X_WH[:3, 3] += _bbox_centre(model, X_WO) - _bbox_centre(demo_model, X_WO_demo)
+        X_WH[:3, 3] += _bbox_centre(model, X_seen) - _bbox_centre(demo_model, X_WO_demo)
         candidates = [(X_WH, demo.joints("h_g", kin.hand))]
     else:
         raise UserError(f"method must be one of {', '.join(METHODS)}, not {method!r}")
@@ -210,8 +261,8 @@ def run_trial_detailed(
 
         workcell = Workcell(scenario, cloud_obstacle_sdf(p), None)
     else:
-        workcell = Workcell(scenario, str(model.sdf_path), X_WO)
-    refined = refine(workcell, candidates, demo, kin, scenario.refine, rng)
+        workcell = Workcell(scenario, str(model.sdf_path), X_seen)
+    refined = refine(workcell, candidates, demo, kin, scenario.refine, scenario.motion, rng)
     base = dict(
         object=object_id,
         demo=demo.name,
@@ -225,11 +276,18 @@ def run_trial_detailed(
         yaw_deg=yaw,
         candidates_rejected=len(refined.rejected),
         rejections={r: sum(1 for _, x in refined.rejected if x == r) for r in sorted({x for _, x in refined.rejected})},
+        object_friction=physics.object_friction,
+        mass_scale=physics.mass_scale,
     )
-    detail = {"X_WO": X_WO, "points": p, "normals": n, "plan": result, "refined": refined, "execution_s": 0.0}
+    detail = {
+        "X_WO": X_WO, "X_seen": X_seen, "points": p, "normals": n, "plan": result, "refined": refined,
+        "execution_s": 0.0, "physics": physics,
+    }  # fmt: skip
     if refined.plan is None:
         return Trial(success=False, failure_mode=refined.failure_mode, lift_m=0.0, sim_s=0.0, **base), detail
-    execution = execute_plan(scenario, str(model.sdf_path), X_WO, refined.plan, meshcat=meshcat)
+    execution = execute_plan(
+        scenario, str(model.sdf_path), X_WO, refined.plan, meshcat=meshcat, physics=physics, disturbance=True
+    )
     detail["execution_s"] = refined.plan.duration
     r = execution.result
     trial = Trial(
@@ -239,6 +297,12 @@ def run_trial_detailed(
         sim_s=r.wall_s,
         fingers=r.fingers_in_contact,
         html=r.html,
+        opening=refined.opening,
+        finger_forces_n=r.finger_forces_n,
+        closing_motion_mm=round(1000 * r.closing_motion_m, 2),
+        closing_motion_deg=round(r.closing_motion_deg, 2),
+        pushed_mm=round(1000 * r.pushed_m, 2),
+        disturbances_survived=r.disturbances_survived,
         **base,
     )
     return trial, detail
@@ -257,20 +321,23 @@ def run_trials(
     pairs,
     seeds: int,
     methods=("transfer",),
-    pose_noise=(0.0, 0.0),
+    pose_noise=None,
     out=None,
     progress=None,
     partial=False,
     train_partial=False,
+    other_poses: bool = False,
 ):
     """Runs every (demonstration, object) pair over `seeds` seeds and `methods`; returns the Trials.
 
     pairs: [(demonstration name, [object, ...]) or (demonstration name, [object, ...], hand id), ...];
     a pair without a hand runs on the scenario's, one with a hand on that hand (and the arm its
-    description names, unless the scenario names one). out: a folder for each transfer trial's
-    Meshcat replay (None: none). progress: called with (done, total, trial) after each trial.
-    partial: the planner sees two depth views of each object (pipeline.sensing); train_partial: the
-    models are learned from two depth views of the demonstration's object too.
+    description names, unless the scenario names one). pose_noise: (mm, degrees), None: the
+    scenario's. out: a folder for each transfer trial's Meshcat replay (None: none). progress:
+    called with (done, total, trial) after each trial. partial: the planner sees two depth views of
+    each object (pipeline.sensing); train_partial: the models are learned from two depth views of
+    the demonstration's object too. other_poses: the demonstration's object is also tried in its
+    other resting poses, a row of its own ("training, other poses").
     """
     from pipeline.demonstration import load_demonstration
     from pipeline.files import write_text_atomically
@@ -279,8 +346,22 @@ def run_trials(
     pairs = [(p[0], p[1], p[2] if len(p) > 2 else scenario.hand) for p in pairs]
     scenarios = {h: dataclasses.replace(scenario, hand=h) for _, _, h in pairs}
     demos = {(h, name): load_demonstration(name, h) for name, _, h in pairs}
-    check_objects({o for _, objects, _ in pairs for o in objects})
-    jobs = [(h, d, o, s, m) for d, objects, h in pairs for o in objects for m in methods for s in range(seeds)]
+    models = check_objects({o for _, objects, _ in pairs for o in objects})
+
+    def splits(demo, o):
+        if models[o].id != demo.object.id:
+            return ["novel"]
+        more = other_poses and len(models[o].rest_poses) > 1
+        return ["training", "training, other poses"] if more else ["training"]
+
+    jobs = [
+        (h, d, o, sp, s, m)
+        for d, objects, h in pairs
+        for o in objects
+        for sp in splits(demos[h, d], o)
+        for m in methods
+        for s in range(seeds)
+    ]
     learned = {}
     trials = []
     meshcat = None
@@ -289,7 +370,7 @@ def run_trials(
 
         meshcat = start_meshcat()
     several_hands = len(scenarios) > 1
-    for k, (h, d, o, s, m) in enumerate(jobs):
+    for k, (h, d, o, sp, s, m) in enumerate(jobs):
         demo = demos[h, d]
         if (h, d) not in learned:
             learned[h, d] = learn(demo, scenarios[h], partial=train_partial)
@@ -297,15 +378,15 @@ def run_trials(
             meshcat.Delete()
         try:
             viewer = meshcat if m == "transfer" else None
-            t = run_trial(scenarios[h], learned[h, d], demo, o, s, m, pose_noise, viewer, partial)
+            t = run_trial(scenarios[h], learned[h, d], demo, o, s, m, pose_noise, viewer, partial, split=sp)
         except (UserError, ValueError, RuntimeError) as e:
             # A trial that raises is recorded as failed, with its error, and the run goes on.
-            split = "training" if o == demo.object.id else "novel"
             error = f"{type(e).__name__}: {e}"
-            t = Trial(o, demo.name, split, s, m, False, "error", 0.0, 0.0, 0.0, 0.0, -1, 0.0, error=error, hand=h)
+            t = Trial(o, demo.name, sp, s, m, False, "error", 0.0, 0.0, 0.0, 0.0, -1, 0.0, error=error, hand=h)
         if out is not None and t.html is not None:
             name = f"{h}__{d}" if several_hands else d
-            write_text_atomically(Path(out) / f"{name}__{_short(o)}__{m}__seed{s}.html", t.html)
+            tag = "" if sp != "training, other poses" else "__other_pose"
+            write_text_atomically(Path(out) / f"{name}__{_short(o)}{tag}__{m}__seed{s}.html", t.html)
             t.html = None
         trials.append(t)
         if progress is not None:
@@ -330,23 +411,25 @@ def tables(trials: list[Trial]) -> str:
         return f"{s['successes']}/{s['trials']} ({100 * s['success_rate']:.0f}%, {100 * lo:.0f}-{100 * hi:.0f})"
 
     lines = ["Table I: successes / trials (rate, 95% Wilson interval)"]
-    lines.append(f"  {'split':<10}" + "".join(f"{m:<28}" for m in methods))
-    for split in ("training", "novel"):
+    lines.append(f"  {'split':<23}" + "".join(f"{m:<28}" for m in methods))
+    for split in SPLITS:
+        if split == "training, other poses" and not any(t.split == split for t in trials):
+            continue
         row = [cell([t for t in trials if t.split == split and t.method == m]) for m in methods]
-        lines.append(f"  {split:<10}" + "".join(f"{c:<28}" for c in row))
-    lines.append(f"  {'all':<10}" + "".join(f"{cell([t for t in trials if t.method == m]):<28}" for m in methods))
+        lines.append(f"  {split:<23}" + "".join(f"{c:<28}" for c in row))
+    lines.append(f"  {'all':<23}" + "".join(f"{cell([t for t in trials if t.method == m]):<28}" for m in methods))
     lines.append("")
     lines.append("Table II: per pair")
     several_hands = len({t.hand for t in trials}) > 1
     w = 39 if several_hands else 27
     head = "hand/demonstration" if several_hands else "demonstration"
-    lines.append(f"  {head:<{w}}{'object':<26}{'split':<10}" + "".join(f"{m:<28}" for m in methods))
-    pairs = list(dict.fromkeys((t.hand, t.demo, t.object) for t in trials))
-    for h, d, o in pairs:
-        ts = [t for t in trials if (t.hand, t.demo, t.object) == (h, d, o)]
+    lines.append(f"  {head:<{w}}{'object':<26}{'split':<23}" + "".join(f"{m:<28}" for m in methods))
+    pairs = list(dict.fromkeys((t.hand, t.demo, t.object, t.split) for t in trials))
+    for h, d, o, sp in pairs:
+        ts = [t for t in trials if (t.hand, t.demo, t.object, t.split) == (h, d, o, sp)]
         name = f"{h}/{d}" if several_hands else d
         lines.append(
-            f"  {name:<{w}}{_short(o):<26}{ts[0].split:<10}"
+            f"  {name:<{w}}{_short(o):<26}{sp:<23}"
             + "".join(f"{cell([t for t in ts if t.method == m]):<28}" for m in methods)
         )
     modes = {}
@@ -356,6 +439,17 @@ def tables(trials: list[Trial]) -> str:
     if modes:
         lines.append("")
         lines.append("Failures: " + "; ".join(f"{m} {f}: {n}" for (m, f), n in sorted(modes.items(), key=str)))
+    pushes = [t for t in trials if t.disturbances_survived is not None and t.success]
+    if pushes:
+        lines.append("")
+        for m in methods:
+            ts = [t.disturbances_survived for t in pushes if t.method == m]
+            if ts:
+                counts = ", ".join(f"{k}/6: {ts.count(k)}" for k in range(6, -1, -1) if ts.count(k))
+                lines.append(
+                    f"Disturbance test ({m}, lifted trials; pushes of 10 m_object N along +-x, +-y, +-z "
+                    f"survived): {counts}; all six in {ts.count(6)} of {len(ts)}"
+                )
     lines.append("")
     for m in methods:
         ts = [t for t in trials if t.method == m]

@@ -56,6 +56,34 @@ class Gains:
 
 
 @dataclasses.dataclass
+class FingerClosing:
+    """How one finger closes: along a direction in joint space until contact stops it, then it grips."""
+
+    # Flexion direction in joint space, {actuated joint of this finger: weight}; normalised to unit
+    # length. Joints not named (the abduction) hold their value while the finger closes.
+    flexion: dict[str, float] = dataclasses.field(default_factory=dict)
+    # Drive torque (N m, the norm over the flexion joints) along the flexion direction with which the
+    # finger squeezes after contact has stopped it.
+    grip_torque: float = 1.0
+
+
+@dataclasses.dataclass
+class Closing:
+    """The hand's closing controller (as the DLR hands' impedance control): each finger closes along
+    its flexion direction at `speed` until its drive senses `touch_torque` along the way (contact),
+    stops there, and then squeezes with its grip torque, as a stage of its own."""
+
+    # Closing speed along a finger's path in joint space, rad/s.
+    speed: float = 1.0
+    # Drive torque along the closing path (N m) at which the controller senses contact.
+    touch_torque: float = 0.05
+    # Travel past the planned contact configuration, rad, before a finger that met nothing stops.
+    max_travel: float = 1.5
+    # Per finger (by name), its flexion direction and grip torque; a finger not listed never closes.
+    fingers: dict[str, FingerClosing] = dataclasses.field(default_factory=dict)
+
+
+@dataclasses.dataclass
 class HandDescription:
     # Short id used on the command line (e.g. dlr_hit_2).
     id: str = ""
@@ -84,6 +112,8 @@ class HandDescription:
     open_preshape: dict[str, float] = dataclasses.field(default_factory=dict)
     # Gains of the joint drives.
     gains: Gains = dataclasses.field(default_factory=Gains)
+    # How the fingers close and grip.
+    closing: Closing = dataclasses.field(default_factory=Closing)
 
     @property
     def n_actuated(self) -> int:
@@ -127,6 +157,29 @@ class HandDescription:
             bad = [n for n in f.links if n not in self.links]
             if bad:
                 raise UserError(f"hand {self.id}: finger {f.name} names unknown links: {', '.join(bad)}")
+        names = [f.name for f in self.fingers]
+        for finger, fc in self.closing.fingers.items():
+            if finger not in names:
+                raise UserError(f"hand {self.id}: closing names unknown finger '{finger}'")
+            bad = [n for n in fc.flexion if n not in act]
+            if bad:
+                raise UserError(f"hand {self.id}: closing of {finger} names unknown actuated joints: {', '.join(bad)}")
+            if not fc.flexion or np.linalg.norm(list(fc.flexion.values())) == 0:
+                raise UserError(f"hand {self.id}: closing of {finger} has no flexion direction")
+            if fc.grip_torque < 0:
+                raise UserError(f"hand {self.id}: closing of {finger}: grip_torque must not be negative")
+
+    def finger_joints(self, finger: str) -> list[int]:
+        """Returns the indices (into actuated_joints) of a finger's joints: those its flexion names."""
+        fc = self.closing.fingers.get(finger)
+        return [] if fc is None else [self.actuated_joints.index(n) for n in fc.flexion]
+
+    def flexion_vector(self, finger: str) -> np.ndarray:
+        """Returns a finger's unit flexion direction as a vector (n_actuated,), zero elsewhere."""
+        d = np.zeros(self.n_actuated)
+        for name, w in self.closing.fingers[finger].flexion.items():
+            d[self.actuated_joints.index(name)] = w
+        return d / np.linalg.norm(d)
 
 
 @dataclasses.dataclass

@@ -10,7 +10,9 @@ annealing in a shrinking neighbourhood of each candidate's current best: tempera
 N(0, sigma_h T); a worse move is accepted with probability exp(delta / (accept_scale T)).
 
 Each link's log density has a floor, so a link far from every kernel costs a fixed penalty instead
-of minus infinity; object points inside a link, and links below the table top, are penalised.
+of minus infinity; object points inside a link are penalised, and links below the table top much
+more: no candidate returned has a link below it, closed or opened to the pre-shape it arrives with
+(arrival_openings chooses, per candidate, how open the hand can arrive).
 """
 
 import dataclasses
@@ -45,11 +47,19 @@ class OptimiseConfig:
     accept_scale: float = 0.5
     # Floor of each link's log density (a link far from every kernel costs this).
     log_floor: float = -20.0
-    # Penetration penalty per metre of depth, summed over probes (log-likelihood units).
+    # Penetration penalty per metre of depth into the object, summed over probes (log-likelihood units).
     penetration_weight: float = 2000.0
-    # Depth (m) a probe may press into the object or the table for free: a demonstrated grip
-    # presses its fingers in by about this much (point contact), and the probes approximate the
-    # links' shapes to a millimetre or so.
+    # Penalty per metre of depth below the table top, summed over probes at the links' full size: a
+    # millimetre costs as much as a link far from every kernel, so the search leaves the table;
+    # candidates left below it are not returned at all.
+    table_weight: float = 20000.0
+    # The fractions of the demonstrated opening h_t - h_g the hand may arrive with, widest first: each
+    # candidate gets the widest that keeps every link above the table at the pre-grasp and at the
+    # grasp (0: the hand arrives at its contact configuration).
+    arrival_openings: list[float] = dataclasses.field(default_factory=lambda: [1.0, 0.75, 0.5, 0.25, 0.0])
+    # Depth (m) a probe may press into the object for free: a demonstrated grip presses its fingers in
+    # by about this much (point contact), and the probes approximate the links' shapes to a
+    # millimetre or so. (The table has no such tolerance.)
     penetration_tolerance: float = 0.001
     # Height of the table top in world, metres.
     table_z: float = 0.0
@@ -60,12 +70,8 @@ class OptimiseConfig:
     # search prefers grasps the hand can come to (the framework checks its approach path too).
     # Off by default: measured on experiment 1 it did not raise the novel-object rate (8/45 on,
     # 9/45 off), and it moved the handle self-transfer off the demonstration (23 mm instead of 17).
+    # (The table at the pre-grasp is arrival_openings' business.)
     approach_weight: float = 0.0
-    # The same for the table alone (when approach_weight is 0): an open hand that would have to pass
-    # through the table to come to the grasp cannot (the Allegro's long thumb opened under a short
-    # can). Off by default: at 1.0 the Allegro's power grasp lifted the tomato soup can 1/3 (0/3
-    # without, seeds 0-2), but the handle self-transfer on mug 1 moved 30 mm off the demonstration.
-    approach_table_weight: float = 0.0
     # Depth (m) the open hand may graze the object by at the pre-grasp, as refine.approach_penetration.
     approach_tolerance: float = 0.004
 
@@ -161,7 +167,8 @@ class CompiledScorer:
             r.append(pr)
             b.append(np.full(len(pc), bodies[i], np.int64))
         self.probe_c, self.probe_body = np.concatenate(c), np.concatenate(b)
-        self.probe_r = np.maximum(np.concatenate(r) - problem.config.penetration_tolerance, 0.0)
+        self.probe_r_table = np.concatenate(r)
+        self.probe_r = np.maximum(self.probe_r_table - problem.config.penetration_tolerance, 0.0)
         # At the pre-grasp the hand may graze the object as much as the refinement lets it.
         self.probe_r_approach = np.maximum(np.concatenate(r) - problem.config.approach_tolerance, 0.0)
         # The object's signed distance on a voxel grid.
@@ -199,9 +206,10 @@ class CompiledScorer:
     def __call__(
         self, X_WH: np.ndarray, angles: np.ndarray, table_z: float, densities: bool = True, table_only: bool = False
     ):
-        """Returns (per-link log densities (n, L'), penetration depth (n,) m) at X_WH (n, 4, 4) with every
-        driven joint angles (n, F); densities False: the penetration alone (per-link is (n, 0)), with the
-        approach's tolerance; table_only: the depth below the table top alone."""
+        """Returns (per-link log densities (n, L'), penetration depth into the object (n,) m, depth below
+        the table top (n,) m) at X_WH (n, 4, 4) with every driven joint angles (n, F); densities False:
+        the penetrations alone (per-link is (n, 0)), with the approach's tolerance; table_only: the
+        object's depth is 0."""
         # An empty voxel field reads +inf (outside) everywhere: no object.
         sdf = (self.s_origin, self.s_h, np.zeros(3, np.int64), self.s_val[:0]) if table_only else (
             self.s_origin, self.s_h, self.s_dims, self.s_val)  # fmt: skip
@@ -210,50 +218,72 @@ class CompiledScorer:
             self.link_body if densities else self.link_body[:0], *self.densities.tables,
             self.probe_c, self.probe_r if densities else self.probe_r_approach, self.probe_body,
             *sdf,
-            float(table_z),
+            float(table_z), self.probe_r_table,
         )  # fmt: skip
 
 
 def score(problem: Problem, X_WH: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Returns (total (n,), per-link log densities (n, L')) of candidates X_WH (n, 4, 4), q (n, D).
 
-    total = log C(q) + sum of floored link log densities - penetration_weight * penetration depth,
-    one fused compiled pass over the candidates.
+    total = log C(q) + sum of floored link log densities - penetration_weight * depth into the object
+    - table_weight * depth below the table, one fused compiled pass over the candidates.
     """
     cfg = problem.config
-    per_link, depth = problem.scorer(X_WH, problem.kin.full_joints(q), cfg.table_z)
+    per_link, depth, below = problem.scorer(X_WH, problem.kin.full_joints(q), cfg.table_z)
     per_link = np.maximum(per_link, cfg.log_floor)
     total = problem.hand_model.score_samples(q) + per_link.sum(axis=1)
-    if problem.approach is not None and (cfg.approach_weight > 0 or cfg.approach_table_weight > 0):
+    if problem.approach is not None and cfg.approach_weight > 0:
         X_gt, opening = problem.approach
         q_open = problem.kin.clamp(q + opening)
-        full, X_pre = problem.kin.full_joints(q_open), X_WH @ X_gt
-        if cfg.approach_weight > 0:
-            _, depth_pre = problem.scorer(X_pre, full, cfg.table_z, densities=False)
-            depth = depth + cfg.approach_weight * depth_pre
-        else:
-            _, depth_pre = problem.scorer(X_pre, full, cfg.table_z, densities=False, table_only=True)
-            depth = depth + cfg.approach_table_weight * depth_pre
-    return total - cfg.penetration_weight * depth, per_link
+        _, depth_pre, _ = problem.scorer(X_WH @ X_gt, problem.kin.full_joints(q_open), cfg.table_z, densities=False)
+        depth = depth + cfg.approach_weight * depth_pre
+    return total - cfg.penetration_weight * depth - cfg.table_weight * below, per_link
+
+
+def table_depth(problem: Problem, X_WH: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Returns (n,) the links' summed depth (m) below the table top at X_WH (n, 4, 4), q (n, D)."""
+    return problem.scorer(X_WH, problem.kin.full_joints(q), problem.config.table_z, densities=False, table_only=True)[2]
+
+
+def arrival_openings(problem: Problem, X_WH: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Returns (n,) the widest of config.arrival_openings with which each candidate's hand, opened by
+    that fraction of the demonstrated h_t - h_g, keeps every link above the table at the grasp wrist
+    pose and at the pre-grasp; NaN where even its contact configuration q is below the table."""
+    cfg = problem.config
+    out = np.full(len(q), np.nan)
+    clear = table_depth(problem, X_WH, q) <= 0.0
+    if problem.approach is None:
+        out[clear] = 0.0
+        return out
+    X_gt, opening = problem.approach
+    X_pre = X_WH @ X_gt
+    for o in sorted(cfg.arrival_openings, reverse=True):
+        todo = clear & np.isnan(out)
+        if not todo.any():
+            break
+        q_o = problem.kin.clamp(q[todo] + o * opening)
+        ok = (table_depth(problem, X_WH[todo], q_o) <= 0.0) & (table_depth(problem, X_pre[todo], q_o) <= 0.0)
+        idx = np.nonzero(todo)[0][ok]
+        out[idx] = o
+    return out
 
 
 def penetration(problem: Problem, X_WL: np.ndarray) -> np.ndarray:
-    """Returns (n,) summed penetration depth (m), beyond the tolerance, of the links' probe spheres into
-    the object and below the table top, for link poses X_WL (n, L, 4, 4) in the order of the hand's links. The reference
-    (a loop over links, numpy) for the fused compiled score."""
+    """Returns ((n,) summed penetration depth (m), beyond the tolerance, of the links' probe spheres into
+    the object, (n,) their summed depth below the table top at full size), for link poses X_WL (n, L,
+    4, 4) in the order of the hand's links. The reference (a loop over links, numpy) for the fused
+    compiled score."""
     cfg = problem.config
-    depth = np.zeros(len(X_WL))
+    depth, table = np.zeros(len(X_WL)), np.zeros(len(X_WL))
     for i, (c, r) in enumerate(zip(problem.probes.centres, problem.probes.radii, strict=True)):
         if len(c) == 0:
             continue
-        r = np.maximum(r - cfg.penetration_tolerance, 0.0)
         X = X_WL[:, i]
         p = np.einsum("nij,kj->nki", X[:, :3, :3], c) + X[:, None, :3, 3]  # (n, k, 3)
         sd = problem.scorer.signed_distance(p.reshape(-1, 3)).reshape(p.shape[:2])
-        into_object = np.clip(r - sd, 0.0, None)
-        below_table = np.clip(cfg.table_z - (p[..., 2] - r), 0.0, None)
-        depth += (into_object + below_table).sum(axis=1)
-    return depth
+        depth += np.clip(np.maximum(r - cfg.penetration_tolerance, 0.0) - sd, 0.0, None).sum(axis=1)
+        table += np.clip(cfg.table_z - (p[..., 2] - r), 0.0, None).sum(axis=1)
+    return depth, table
 
 
 def _wrist_from_link(kin, link_index: np.ndarray, X_WL: np.ndarray, q: np.ndarray) -> np.ndarray:

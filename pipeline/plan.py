@@ -11,7 +11,7 @@ import time
 import numpy as np
 
 from pipeline.features import compute_features
-from pipeline.optimise import LinkProbes, OptimiseConfig, Problem, cluster, optimise
+from pipeline.optimise import LinkProbes, OptimiseConfig, Problem, arrival_openings, cluster, optimise
 from pipeline.query_density import QueryConfig, build_query_densities
 
 
@@ -32,7 +32,8 @@ class PlanConfig:
 
 @dataclasses.dataclass
 class PlanResult:
-    """Ranked grasp clusters: wrist poses X_WH (k, 4, 4), joints q (k, D), scores, per-link scores."""
+    """Ranked grasp clusters: wrist poses X_WH (k, 4, 4), joints q (k, D), scores, per-link scores, and
+    the fraction of the demonstrated opening each candidate's hand arrives with (k,)."""
 
     X_WH: np.ndarray
     q: np.ndarray
@@ -44,6 +45,7 @@ class PlanResult:
     # What the search ran on: the object's SurfaceFeatures and {link: query PoseDensity}.
     features: object = None
     query: dict | None = None
+    openings: np.ndarray | None = None
 
 
 @functools.lru_cache(maxsize=4)
@@ -85,11 +87,15 @@ def plan(learned, points: np.ndarray, normals: np.ndarray, scenario, rng: np.ran
     t0 = time.perf_counter()
     problem = make_problem(learned, features, query, cfg, rng)
     X, q, s, per_link = optimise(problem, rng, progress)
+    # No candidate with a link below the table, closed or as open as it arrives.
+    openings = arrival_openings(problem, X, q)
+    keep = np.isfinite(openings)
+    X, q, s, per_link, openings = X[keep], q[keep], s[keep], per_link[keep], openings[keep]
     t["optimise_s"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     clusters = cluster(X, q, s)
     t["cluster_s"] = time.perf_counter() - t0
-    return PlanResult(X, q, s, per_link, problem.links, clusters, t, features, query)
+    return PlanResult(X, q, s, per_link, problem.links, clusters, t, features, query, openings)
 
 
 PLAN_SCHEMA = "grasp-transfer/plan/1"
@@ -120,6 +126,7 @@ def to_json(result: PlanResult, hand, meta: dict, top: int | None = None) -> dic
                 "members": len(c["members"]),
                 "X_WH": np.round(result.X_WH[i], 9).tolist(),
                 "joints": {n: float(v) for n, v in zip(hand.actuated_joints, result.q[i], strict=True)},
+                "arrival_opening": float(result.openings[i]) if result.openings is not None else None,
                 "link_log_density": {n: float(v) for n, v in zip(result.links, result.per_link[i], strict=True)},
             }
         )

@@ -34,18 +34,15 @@ class RefineConfig:
     path_samples: int = 24
     # Height (m) of the via point above the pre-grasp when the direct path collides.
     via_height: float = 0.15
-    # The drives close towards q + squeeze (h_g - h_t): past first contact, so they squeeze.
-    squeeze: float = 1.0
     # How open the hand arrives, as fractions of the demonstrated opening h_t - h_g, tried in turn
-    # while the open hand collides (wider to clear a thin object at the pre-grasp, narrower to
-    # clear the table at the grasp).
-    openings: list[float] = dataclasses.field(default_factory=lambda: [1.0, 0.4])
+    # (from the candidate's own, chosen by the optimiser so that no link goes below the table, down
+    # to these) while the open hand collides: arriving at the contact configuration itself (0) is
+    # the last resort.
+    openings: list[float] = dataclasses.field(default_factory=lambda: [1.0, 0.5, 0.0])
     # Random restarts of each inverse-kinematics solve after the seeded one.
     ik_restarts: int = 2
-    # The arm moves at most this fraction of its joint velocity limits between knots.
-    velocity_fraction: float = 0.25
-    # The lift of the wrist after closing, metres.
-    lift_m: float = 0.25
+    # Wrist poses checked along the lift (the arm carrying the closed hand must not fold into it).
+    lift_samples: int = 2
 
 
 @dataclasses.dataclass
@@ -54,11 +51,13 @@ class Refined:
 
     # Index into the plan's clusters of the chosen one, None if none.
     cluster: int | None
-    plan: object | None  # pipeline.simulate.JointPlan
+    plan: object | None  # pipeline.trajectory.JointPlan
     X_WH: np.ndarray | None
     # (cluster rank, reason) for every rejected candidate, in order.
     rejected: list
     refine_s: float = 0.0
+    # The fraction of the demonstrated opening the chosen candidate's hand arrives with.
+    opening: float | None = None
 
     @property
     def failure_mode(self) -> str | None:
@@ -68,10 +67,12 @@ class Refined:
         reasons = [r for _, r in self.rejected]
         if not reasons:
             return "no feasible candidate"
-        if all(r == "unreachable" for r in reasons):
-            return "IK failure"
-        if any(r.startswith("collision") for r in reasons):
-            return "collision on approach"
+        if all(r.startswith("unreachable") for r in reasons):
+            return "unreachable"
+        # The commonest collision names the failure: "collision (hand-table) at the grasp", ...
+        collisions = [r for r in reasons if r.startswith("collision")]
+        if collisions:
+            return max(sorted(set(collisions)), key=collisions.count)
         return "no feasible candidate"
 
 
@@ -79,8 +80,8 @@ class Workcell:
     """The robot, the table and the object at X_WO in one continuous plant with SceneGraph, for
     collision queries and inverse kinematics with minimum-distance constraints.
 
-    Geometry groups: "arm", "hand", "object", "table". At the grasp the hand and the object touch by
-    design, so a second context filters their pairs out of the IK's distance constraint.
+    Geometry groups: "arm", "hand", "object", "table". Collision queries see the pairs physics
+    collides; the IK's distance constraint sees the arm's pairs only (a second context).
     """
 
     def __init__(self, scenario, object_model: str, X_WO: np.ndarray | None):
@@ -116,28 +117,30 @@ class Workcell:
             if g is not None:
                 self.group[gid] = g
                 by_group.setdefault(g, []).append(gid)
-        # Only the robot against its surroundings counts: not the hand's links among themselves, not
-        # the arm against the hand it carries, not the object resting on the table.
+        # The pairs physics collides are the pairs checked (arm against hand and finger against finger
+        # included): the plant's own filters (adjacent bodies, welded ones) and nothing more. Not the
+        # object resting on the table, which is not the robot's business. The IK moves only the arm
+        # with the wrist held at its pose, so its distance constraint sees only the arm's pairs
+        # (against its hand, itself, the table and the object): the hand's own are fixed by the pose.
         sets = {g: GeometrySet(ids) for g, ids in by_group.items()}
         empty = GeometrySet()
-        ignored = (
+        hand = sets.get("hand", empty)
+        surroundings = CollisionFilterDeclaration().ExcludeBetween(sets.get("object", empty), sets.get("table", empty))
+        arm_only = (
             CollisionFilterDeclaration()
-            .ExcludeWithin(sets.get("hand", empty))
-            .ExcludeWithin(sets.get("arm", empty))
-            .ExcludeBetween(sets.get("arm", empty), sets.get("hand", empty))
-            .ExcludeBetween(sets.get("object", empty), sets.get("table", empty))
+            .ExcludeWithin(hand)
+            .ExcludeBetween(hand, sets.get("object", empty))
+            .ExcludeBetween(hand, sets.get("table", empty))
         )
         self.contexts = {}
-        for kind in ("free", "grasp"):
+        for kind in ("check", "arm"):
             context = self.diagram.CreateDefaultContext()
             manager = station.scene_graph.collision_filter_manager(
                 station.scene_graph.GetMyMutableContextFromRoot(context)
             )
-            manager.Apply(ignored)
-            if kind == "grasp":
-                manager.Apply(
-                    CollisionFilterDeclaration().ExcludeBetween(sets.get("hand", empty), sets.get("object", empty))
-                )
+            manager.Apply(surroundings)
+            if kind == "arm":
+                manager.Apply(arm_only)
             self.contexts[kind] = context
         self.arm_joints = [plant.GetJointByName(n, station.arm_model) for n in station.arm.joints]
         self.arm_index = [j.position_start() for j in self.arm_joints]
@@ -148,11 +151,12 @@ class Workcell:
         self.H = plant.GetBodyByName(station.hand.base_link, station.hand_model).body_frame()
         self.lower = np.array([j.position_lower_limits()[0] for j in self.arm_joints])
         self.upper = np.array([j.position_upper_limits()[0] for j in self.arm_joints])
+        self.velocity_limits = np.array([j.velocity_upper_limits()[0] for j in self.arm_joints])
 
     def _plant_context(self, kind: str):
         return self.plant.GetMyMutableContextFromRoot(self.contexts[kind])
 
-    def set_robot(self, q_arm: np.ndarray, q_hand: np.ndarray, kind: str = "free"):
+    def set_robot(self, q_arm: np.ndarray, q_hand: np.ndarray, kind: str = "check"):
         """Sets the arm (n_arm,) and actuated hand joints (n_actuated,) in a context; returns it."""
         context = self._plant_context(kind)
         q = self.plant.GetPositions(context).copy()
@@ -164,7 +168,7 @@ class Workcell:
 
     def distances(self, q_arm: np.ndarray, q_hand: np.ndarray, max_distance: float = 0.02) -> dict:
         """Returns {(group, group): smallest signed distance (m)} of the robot's pairs with anything
-        within max_distance (pairs farther apart are absent)."""
+        within max_distance (pairs farther apart are absent), the pairs physics collides."""
         context = self.set_robot(q_arm, q_hand)
         query = self.plant.get_geometry_query_input_port().Eval(context)
         out = {}
@@ -180,13 +184,16 @@ class Workcell:
         self, q_arm, q_hand, clearance: float, grasp_penetration: float | None, table_penetration: float = 0.0
     ) -> str | None:
         """None when the robot is clear; else "collision (<group>-<group>)". The arm keeps the
-        clearance from the object and the table; the hand may press into the object by
-        grasp_penetration (None: it keeps the clearance too) and into the table by table_penetration."""
+        clearance from the object, the table, the hand and itself; the hand may press into the object
+        by grasp_penetration (None: it keeps the clearance too), into the table by table_penetration,
+        and its fingers into each other by the grasp's tolerance (physics pushes them apart)."""
         for (a, b), d in self.distances(q_arm, q_hand).items():
             if (a, b) == ("hand", "object"):
                 limit = clearance if grasp_penetration is None else -grasp_penetration
             elif (a, b) == ("hand", "table"):
                 limit = -table_penetration
+            elif (a, b) == ("hand", "hand"):
+                limit = -(grasp_penetration or 0.0)
             elif "arm" in (a, b):
                 limit = clearance
             else:
@@ -195,22 +202,47 @@ class Workcell:
                 return f"collision ({a}-{b})"
         return None
 
+    def arm_violation(self, q_arm, q_hand, clearance: float) -> str | None:
+        """The first collision of the arm (with the hand it carries, itself, the table or the object)
+        within `clearance` at q_arm with the hand at q_hand, or None. The hand's own contacts are not
+        looked at."""
+        for (a, b), d in self.distances(q_arm, q_hand).items():
+            if "arm" in (a, b) and d < clearance - 1e-4:
+                return f"collision ({a}-{b})"
+        return None
+
+    def solve_arm_clear(
+        self, X_WH, q_hand, q_seed, clearance: float, restarts: int = 4, rng=None
+    ) -> tuple[np.ndarray | None, str | None]:
+        """Returns (arm joints, None) that put the wrist at X_WH (4, 4) with the hand at q_hand and keep
+        the arm `clearance` from everything (its hand included), or (None, why): "unreachable", or the
+        arm's collision. Reachability is solved first, and the minimum-distance constraint only when
+        the arm touches something (it is slower and fails more often from a poor start)."""
+        q = self.solve_ik(X_WH, q_hand, q_seed, None, restarts=restarts, rng=rng)
+        if q is None:
+            return None, "unreachable"
+        why = self.arm_violation(q, q_hand, clearance)
+        if why is None:
+            return q, None
+        q_clear = self.solve_ik(X_WH, q_hand, q, clearance, restarts=restarts, rng=rng)
+        if q_clear is None or self.arm_violation(q_clear, q_hand, clearance) is not None:
+            return None, why
+        return q_clear, None
+
     def solve_ik(
         self,
         X_WH: np.ndarray,
         q_hand: np.ndarray,
         q_seed: np.ndarray,
         clearance: float | None,
-        grasp: bool = False,
         restarts: int = 4,
         rng: np.random.Generator | None = None,
     ) -> np.ndarray | None:
         """Returns arm joints (n_arm,) that put the wrist at X_WH (4, 4) with the hand at q_hand, keeping
-        `clearance` between the robot and everything (at the grasp, not between hand and object), or
-        None. clearance None: reachability alone."""
+        `clearance` between the arm and everything (its hand included), or None. clearance None:
+        reachability alone."""
         plant = self.plant
-        kind = "grasp" if grasp else "free"
-        context = self.set_robot(q_seed, q_hand, kind)
+        context = self.set_robot(q_seed, q_hand, "arm")
         ik = InverseKinematics(plant, context, with_joint_limits=True)
         q, prog = ik.q(), ik.prog()
         X = RigidTransform(np.asarray(X_WH))
@@ -240,10 +272,10 @@ class Workcell:
         return None
 
 
-def _motion_for(workcell, cfg: RefineConfig, X_WH, q, X_pre, q_open, q_closed, lift_m, rng):
-    """Returns (JointPlan, None) for a candidate's motion, or (None, reason)."""
-    from pipeline.simulate import GraspMotion, JointPlan
-    from pipeline.trajectory import interpolate_poses, path_violation, segment_time
+def _motion_for(workcell, cfg: RefineConfig, motion, X_WH, q, X_pre, q_open, fingers, rng):
+    """Returns (JointPlan, None) for a candidate's motion (wrist X_WH, contact configuration q, the
+    hand arriving at q_open), or (None, reason)."""
+    from pipeline.trajectory import grasp_plan, interpolate_poses, path_violation
 
     home = np.asarray(workcell.station.arm.home, float)
     restarts = cfg.ik_restarts
@@ -256,9 +288,13 @@ def _motion_for(workcell, cfg: RefineConfig, X_WH, q, X_pre, q_open, q_closed, l
     # (The hand's pose is fixed there, so only an arm collision can be solved away.)
     why = workcell.violation(q_grasp, q_open, cfg.clearance, cfg.grasp_penetration, cfg.table_penetration)
     if why is not None and "arm" in why:
-        q_clear = workcell.solve_ik(X_WH, q_open, q_grasp, 0.0, grasp=True, restarts=restarts, rng=rng)
+        q_clear = workcell.solve_ik(X_WH, q_open, q_grasp, cfg.clearance, restarts=restarts, rng=rng)
         q_grasp = q_grasp if q_clear is None else q_clear
     why = workcell.violation(q_grasp, q_open, cfg.clearance, cfg.grasp_penetration, cfg.table_penetration)
+    if why is not None:
+        return None, why + " at the grasp"
+    # The closed hand too: the arm must not be in the fingers' way when they close on the object.
+    why = workcell.arm_violation(q_grasp, q, cfg.clearance)
     if why is not None:
         return None, why + " at the grasp"
     q_pre = workcell.solve_ik(X_pre, q_open, q_grasp, None, restarts=restarts, rng=rng)
@@ -267,30 +303,37 @@ def _motion_for(workcell, cfg: RefineConfig, X_WH, q, X_pre, q_open, q_closed, l
     why = workcell.violation(q_pre, q_open, cfg.clearance, cfg.approach_penetration, cfg.table_penetration)
     if why is not None:
         if "arm" not in why:
-            return None, "collision at the pre-grasp"
-        q_pre = workcell.solve_ik(X_pre, q_open, q_pre, 0.0, restarts=restarts, rng=rng)
-        if q_pre is None or workcell.violation(
+            return None, why + " at the pre-grasp"
+        q_pre = workcell.solve_ik(X_pre, q_open, q_pre, cfg.clearance, restarts=restarts, rng=rng)
+        why = "unreachable" if q_pre is None else workcell.violation(
             q_pre, q_open, cfg.clearance, cfg.approach_penetration, cfg.table_penetration
-        ):
-            return None, "collision at the pre-grasp"
+        )  # fmt: skip
+        if why is not None:
+            return None, why + " at the pre-grasp" if why != "unreachable" else why
     # The approach, solved at intermediate wrist poses (no penetration of the object on the way).
     approach = []
     seed = q_pre
     for X in interpolate_poses(X_pre, X_WH, cfg.approach_samples):
-        q_k = workcell.solve_ik(X, q_open, seed, 0.0, grasp=True, restarts=restarts, rng=rng)
+        q_k = workcell.solve_ik(X, q_open, seed, 0.0, restarts=restarts, rng=rng)
         if q_k is None:
             q_k = workcell.solve_ik(X, q_open, seed, None, restarts=restarts, rng=rng)
-        if q_k is None or workcell.violation(
+        why = "unreachable" if q_k is None else workcell.violation(
             q_k, q_open, cfg.clearance, cfg.approach_penetration, cfg.table_penetration
-        ):
-            return None, "collision on the approach"
+        )  # fmt: skip
+        if why is not None:
+            return None, why + " on the approach" if why != "unreachable" else why
         approach.append(q_k)
         seed = q_k
+    # The lift: the arm carries the closed hand up; it must not fold into it on the way.
     X_lift = np.array(X_WH, float)
-    X_lift[2, 3] += lift_m
-    q_lift = workcell.solve_ik(X_lift, q_closed, q_grasp, None, restarts=restarts, rng=rng)
+    X_lift[2, 3] += motion.lift_m
+    q_lift, why = workcell.solve_arm_clear(X_lift, q, q_grasp, cfg.clearance, restarts=restarts, rng=rng)
     if q_lift is None:
-        return None, "unreachable (lift)"
+        return None, "unreachable (lift)" if why == "unreachable" else why + " in the lift"
+    for t in np.linspace(0.0, 1.0, cfg.lift_samples + 2):
+        why = workcell.arm_violation((1 - t) * q_grasp + t * q_lift, q, cfg.clearance)
+        if why is not None:
+            return None, why + " in the lift"
     # Home -> pre-grasp: direct if clear, else through a via point above the pre-grasp.
     graze = (cfg.path_samples, cfg.clearance, cfg.approach_penetration, cfg.table_penetration)
     way = [home, q_pre]
@@ -303,59 +346,55 @@ def _motion_for(workcell, cfg: RefineConfig, X_WH, q, X_pre, q_open, q_closed, l
         ):
             return None, "collision on the path from home"
         way = [home, q_via, q_pre]
-    timing = GraspMotion(X_WH_pre=X_pre, X_WH=X_WH, q_open=q_open, q_closed=q_closed)
-    t = timing.settle_s
-    knots = [(0.0, home, q_open), (t, home, q_open)]
-    for a, b in zip(way[:-1], way[1:], strict=True):
-        t += segment_time(workcell, a, b, cfg.velocity_fraction)
-        knots.append((t, b, q_open))
-    step = timing.approach_s / (len(approach) + 1)
-    for q_k in [*approach, q_grasp]:
-        t += step
-        knots.append((t, q_k, q_open))
-    t_close = t
-    t += timing.close_s
-    knots.append((t, q_grasp, q_closed))
-    t_closed = t
-    t += max(timing.lift_s, segment_time(workcell, q_grasp, q_lift, cfg.velocity_fraction))
-    knots.append((t, q_lift, q_closed))
-    t_lifted = t
-    t += timing.hold_s
-    knots.append((t, q_lift, q_closed))
-    return JointPlan(knots=knots, t_close=t_close, t_closed=t_closed, t_lifted=t_lifted), None
+    plan = grasp_plan(way, approach, q_grasp, q_lift, q_open, q, fingers, motion, workcell.velocity_limits)
+    return plan, None
 
 
-def grasp_motion_of(demo, hand, kin, X_WH: np.ndarray, q: np.ndarray, squeeze: float):
-    """Returns (X_WH_pre (4, 4), q_open, q_closed) of a candidate grasp (wrist X_WH, joints q at
-    contact): the demonstrated approach's pre-grasp h_t relative to h_g, carried to X_WH; the hand
-    open by the demonstrated h_t - h_g, and closing past contact by squeeze (h_g - h_t)."""
+def grasp_motion_of(demo, hand, kin, X_WH: np.ndarray, q: np.ndarray):
+    """Returns (X_WH_pre (4, 4), q_open (n_actuated,)) of a candidate grasp (wrist X_WH, joints q at
+    contact): the demonstrated approach's pre-grasp h_t relative to h_g carried to X_WH, and the
+    hand opened by the demonstrated h_t - h_g."""
     from pipeline.demonstration import _pose_matrix
 
     X_gt = np.linalg.inv(_pose_matrix(demo.point("h_g").X_WH)) @ _pose_matrix(demo.point("h_t").X_WH)
     q_t, q_g = demo.joints("h_t", hand), demo.joints("h_g", hand)
     q_open = kin.clamp((q + (q_t - q_g))[None])[0]
-    q_closed = kin.clamp((q + squeeze * (q_g - q_t))[None])[0]
-    return np.asarray(X_WH) @ X_gt, q_open, q_closed
+    return np.asarray(X_WH) @ X_gt, q_open
 
 
-def refine(workcell, candidates, demo, kin, cfg: RefineConfig, rng: np.random.Generator) -> Refined:
-    """Walks down ranked candidates [(X_WH (4, 4), q (n_actuated,)), ...] and returns the first
-    feasible one with its JointPlan (Refined), or every rejection's reason."""
+def closing_fingers(demo, hand) -> list[str]:
+    """The fingers that close until contact and squeeze: those the demonstration gripped with (all of
+    the hand's closing section when it does not say)."""
+    named = [f for f in demo.grip_fingers if f in hand.closing.fingers]
+    return named or list(hand.closing.fingers)
+
+
+def refine(workcell, candidates, demo, kin, cfg: RefineConfig, motion, rng: np.random.Generator) -> Refined:
+    """Walks down ranked candidates [(X_WH (4, 4), q (n_actuated,)) or (X_WH, q, opening), ...] and
+    returns the first feasible one with its JointPlan (Refined), or every rejection's reason.
+
+    opening: the fraction of the demonstrated opening h_t - h_g the hand arrives with (the
+    optimiser's choice, the largest that keeps every link above the table); narrower ones follow
+    while the open hand collides. motion: the scenario's MotionConfig."""
     import time
 
     t0 = time.perf_counter()
     rejected = []
-    for rank, (X_WH, q) in enumerate(candidates[: cfg.max_candidates]):
-        X_pre, q_open, q_closed = grasp_motion_of(demo, kin.hand, kin, X_WH, q, cfg.squeeze)
+    fingers = closing_fingers(demo, kin.hand)
+    for rank, candidate in enumerate(candidates[: cfg.max_candidates]):
+        X_WH, q = candidate[0], candidate[1]
+        first = candidate[2] if len(candidate) > 2 else cfg.openings[0]
+        X_pre, q_open = grasp_motion_of(demo, kin.hand, kin, X_WH, q)
         # A hand opened as wide as the demonstration's may not fit where this grasp is (fingers
         # through the table under a low object): then it arrives less open.
-        for opening in cfg.openings:
+        openings = [first, *(o for o in cfg.openings if o < first - 1e-9)]
+        for opening in openings:
             q_arrive = kin.clamp((q + opening * (q_open - q))[None])[0]
-            plan, why = _motion_for(workcell, cfg, X_WH, q, X_pre, q_arrive, q_closed, cfg.lift_m, rng)
-            if plan is not None or not (why.startswith("collision (hand-") or why == "collision at the pre-grasp"):
+            plan, why = _motion_for(workcell, cfg, motion, X_WH, q, X_pre, q_arrive, fingers, rng)
+            if plan is not None or not why.startswith("collision (hand-"):
                 break
         if plan is not None:
-            return Refined(rank, plan, np.asarray(X_WH), rejected, time.perf_counter() - t0)
+            return Refined(rank, plan, np.asarray(X_WH), rejected, time.perf_counter() - t0, opening)
         rejected.append((rank, why))
     return Refined(None, None, None, rejected, time.perf_counter() - t0)
 

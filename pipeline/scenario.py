@@ -14,9 +14,11 @@ from pipeline.contact_model import ContactModelConfig
 from pipeline.errors import UserError
 from pipeline.features import FeatureConfig
 from pipeline.hand_model import HandModelConfig
+from pipeline.judge import EvaluationConfig
 from pipeline.paths import models_dir
 from pipeline.plan import PlanConfig
 from pipeline.refine import RefineConfig
+from pipeline.trajectory import MotionConfig
 
 
 def _plant_config() -> MultibodyPlantConfig:
@@ -37,7 +39,8 @@ class SimulationConfig:
     plant: MultibodyPlantConfig = dataclasses.field(default_factory=_plant_config)
     # Coulomb friction (static = dynamic) of the hand's collision geometry.
     hand_friction: float = 1.0
-    # Coulomb friction of the object.
+    # Coulomb friction of the object where nothing draws its own (recording a demonstration, the
+    # scripted grasp); the trials' judge draws it per trial (evaluation.object_friction).
     object_friction: float = 0.8
     # Coulomb friction of the table top.
     table_friction: float = 0.5
@@ -64,15 +67,12 @@ class ScriptedGraspConfig:
     object_xy: list[float] = dataclasses.field(default_factory=lambda: [0.1, 0.0])
     # Wrist (hand-base frame H) pose in the world at the grasp.
     X_WH: Pose = dataclasses.field(default_factory=Pose)
-    # Hand-chosen joint values (rad) the fingers close towards, past first contact; unlisted
-    # actuated joints keep their pre-shape value.
+    # Hand-chosen joint values (rad) the fingers close through before their closing controller
+    # closes them on until contact; unlisted actuated joints keep their pre-shape value.
     closed: dict[str, float] = dataclasses.field(default_factory=dict)
-    # Seconds to rest with the hand open, to close, to lift, and to hold.
-    settle_s: float = 0.3
-    close_s: float = 1.0
-    lift_s: float = 2.0
+    # Seconds to hold after the lift, and the commanded lift of the wrist, metres (the other timings
+    # are the scenario's motion).
     hold_s: float = 2.0
-    # Commanded lift of the wrist, metres.
     lift_m: float = 0.25
 
 
@@ -106,8 +106,13 @@ class Scenario:
     learning: LearningConfig = dataclasses.field(default_factory=LearningConfig)
     # Planning on a novel object.
     planning: PlanConfig = dataclasses.field(default_factory=PlanConfig)
-    # Refinement of the ranked candidates (collision queries, IK) and the robot's motion.
+    # Refinement of the ranked candidates (collision queries, IK).
     refine: RefineConfig = dataclasses.field(default_factory=RefineConfig)
+    # The robot's motion: timings of the approach, closing, squeeze, lift and hold.
+    motion: MotionConfig = dataclasses.field(default_factory=MotionConfig)
+    # Trials and their judge: the planner's localisation error, the physics drawn per trial, the
+    # success rule, the failure modes' thresholds and the disturbance test.
+    evaluation: EvaluationConfig = dataclasses.field(default_factory=EvaluationConfig)
     # The scripted grasp that proves the models (make demo, tests).
     scripted_grasp: ScriptedGraspConfig = dataclasses.field(default_factory=ScriptedGraspConfig)
 

@@ -1,24 +1,32 @@
 """Execution in Drake simulation: a discrete MultibodyPlant (SAP), the robot under in-plant PD drives.
 
 Only physics decides the outcome: the object is a free body that rests on the table; the hand closes
-on it and the arm lifts; nothing is welded or teleported. This module is the only one that builds a
-Simulator.
+on it (pipeline.closing: until contact, then a squeeze) and the arm lifts; nothing is welded or
+teleported. The judge's rules and the physics it draws per trial are pipeline.judge's. This module is
+the only one that builds a Simulator.
 """
 
 import dataclasses
 import time
 
 import numpy as np
+from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
+from pydrake.multibody.math import SpatialForce
+from pydrake.multibody.plant import ExternallyAppliedSpatialForce
+from pydrake.multibody.tree import SpatialInertia
 from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import LeafSystem
 from pydrake.systems.primitives import TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
+from pipeline.closing import HandCloser
 from pipeline.errors import UserError
 from pipeline.hand import load_hand
+from pipeline.judge import DISTURBANCE_DIRECTIONS, EvaluationConfig, Physics, failure_mode
 from pipeline.objects import cylinder_sdf
-from pipeline.scenario import Scenario
 from pipeline.scene import actuated_order, build_station, pose_to_transform
+from pipeline.trajectory import JointPlan, grasp_plan
 
 
 @dataclasses.dataclass
@@ -27,9 +35,9 @@ class LiftResult:
 
     # Height of the object's centre above its start after the hold, metres.
     lift_m: float
-    # Names of the fingers touching the object at the end.
+    # Names of the fingers touching the object at the end of the hold.
     fingers_in_contact: list[str]
-    # Whether the object was lifted at least `success_height_m` and at least two fingers touch it.
+    # Whether the object was lifted at least the judge's success height and enough fingers touch it.
     success: bool
     # Wall-clock seconds of the simulation and simulated seconds.
     wall_s: float
@@ -38,24 +46,81 @@ class LiftResult:
     height_trace: list[tuple[float, float]] = dataclasses.field(default_factory=list)
     # A standalone Meshcat HTML replay, when recorded.
     html: str | None = None
-    # None on success; "slipped in lift" or "dropped in hold" otherwise.
+    # None on success; else pipeline.judge.failure_mode's name.
     failure_mode: str | None = None
+    # Normal force (N) each finger presses the object with at the end of the squeeze, by finger name.
+    finger_forces_n: dict = dataclasses.field(default_factory=dict)
+    # The object's motion during the closing stage: translation (m) and rotation (deg).
+    closing_motion_m: float = 0.0
+    closing_motion_deg: float = 0.0
+    # How far the object moved from its start before the squeeze began (m).
+    pushed_m: float = 0.0
+    # The closing fingers that contact stopped (the others closed on nothing).
+    stopped_fingers: list[str] = dataclasses.field(default_factory=list)
+    # The disturbance test: the object's displacement (m) over each direction's push, in the order
+    # of pipeline.judge.DISTURBANCE_DIRECTIONS; None when not run.
+    disturbance_m: list[float] | None = None
+    # How many of the pushes it survived (None when not run).
+    disturbances_survived: int | None = None
 
 
 def fingers_touching(plant, plant_context, hand, object_body) -> list[str]:
     """Returns the names of the hand's fingers (description order) with a link in contact with object_body."""
+    return [f for f, n in finger_normal_forces(plant, plant_context, hand, object_body, count=True).items() if n > 0]
+
+
+def finger_normal_forces(plant, plant_context, hand, object_body, count: bool = False) -> dict[str, float]:
+    """Returns {finger name: summed normal force (N) of its links' contacts with object_body}, every
+    finger of the description (0 when it does not touch); count: the number of contacts instead."""
     results = plant.get_contact_results_output_port().Eval(plant_context)
-    touching = set()
+    link_finger = {link: f.name for f in hand.fingers for link in f.links}
+    out = {f.name: 0.0 for f in hand.fingers}
     for i in range(results.num_point_pair_contacts()):
         info = results.point_pair_contact_info(i)
         a, b = info.bodyA_index(), info.bodyB_index()
-        if object_body.index() in (a, b):
-            other = b if a == object_body.index() else a
-            touching.add(plant.get_body(other).name())
-    return [f.name for f in hand.fingers if any(link in touching for link in f.links)]
+        if object_body.index() not in (a, b):
+            continue
+        other = plant.get_body(b if a == object_body.index() else a).name()
+        finger = link_finger.get(other)
+        if finger is None:
+            continue
+        normal = abs(float(np.dot(info.contact_force(), info.point_pair().nhat_BA_W)))
+        out[finger] += 1.0 if count else normal
+    return out
 
 
-def _desired_state_source(builder, plant, model, times, q_knots, joint_names):
+class _Disturbance(LeafSystem):
+    """A force on the object's centre of mass: from t0, `accel` * mass along each direction in turn for
+    `duration` s (DexGraspBench's disturbance test); zero otherwise."""
+
+    def __init__(self, body, t0: float, duration: float, accel: float, mass: float, p_BoBcm_B):
+        super().__init__()
+        self._body, self._t0, self._duration = body.index(), t0, duration
+        self._force = accel * mass
+        self._p = np.asarray(p_BoBcm_B, float)
+        self.DeclareAbstractOutputPort(
+            "forces", lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]), self._calc
+        )
+
+    def _calc(self, context, output):
+        t = context.get_time() - self._t0
+        f = np.zeros(3)
+        k = int(t // self._duration) if t >= 0 else -1
+        if 0 <= k < len(DISTURBANCE_DIRECTIONS):
+            f = self._force * DISTURBANCE_DIRECTIONS[k]
+        push = ExternallyAppliedSpatialForce()
+        push.body_index = self._body
+        push.p_BoBq_B = self._p
+        push.F_Bq_W = SpatialForce(np.zeros(3), f)
+        output.set_value([push])
+
+
+def _hand_spline(plant, hand, times, q_knots):
+    """The actuated hand joints through the knots (description order), a shape-preserving cubic."""
+    return PiecewisePolynomial.CubicShapePreserving(times, np.asarray(q_knots).T, zero_end_point_derivatives=True)
+
+
+def _arm_source(builder, plant, model, times, q_knots, joint_names):
     """Connects a TrajectorySource of [q; v] through the knots to `model`'s desired-state port."""
     order = actuated_order(plant, model)
     perm = [joint_names.index(n) for n in order]
@@ -68,23 +133,21 @@ def _desired_state_source(builder, plant, model, times, q_knots, joint_names):
 
 @dataclasses.dataclass
 class GraspMotion:
-    """What the robot does in one execution: pre-grasp, approach, close, lift, hold.
+    """What the robot does in one execution from the pre-grasp: approach, close, squeeze, lift, hold.
 
     X_WH_pre, X_WH: (4, 4) wrist poses at the pre-grasp and at the grasp; q_open: (n_actuated,) the
-    hand at the pre-grasp and along the approach; q_closed: (n_actuated,) what the drives close
-    towards (past first contact, so they squeeze).
+    hand at the pre-grasp and along the approach; q_contact: (n_actuated,) the planned contact
+    configuration the fingers close through (None: from q_open along their flexion directions);
+    fingers: the fingers that close until contact and squeeze (empty: every finger of the hand's
+    closing section); closing_speed: rad/s (None: the hand's).
     """
 
     X_WH_pre: np.ndarray
     X_WH: np.ndarray
     q_open: np.ndarray
-    q_closed: np.ndarray
-    settle_s: float = 0.3
-    approach_s: float = 1.0
-    close_s: float = 1.0
-    lift_s: float = 2.0
-    hold_s: float = 2.0
-    lift_m: float = 0.25
+    q_contact: np.ndarray | None = None
+    fingers: list[str] = dataclasses.field(default_factory=list)
+    closing_speed: float | None = None
 
 
 @dataclasses.dataclass
@@ -92,12 +155,14 @@ class Execution:
     """The outcome of an execution, with a trace of the hand for recording demonstrations."""
 
     result: LiftResult
-    # Samples during the closing: time (s), actuated hand joints (n_actuated,), fingers touching,
-    # and the object's and the hand base's actual poses X_WO, X_WH (4, 4).
+    # Samples from the closing's start to the squeeze's end: time (s), actuated hand joints
+    # (n_actuated,), fingers touching, and the object's and the hand base's actual poses X_WO, X_WH (4, 4).
     closing_trace: list = dataclasses.field(default_factory=list)
     # Arm joints at the pre-grasp and at the grasp, from inverse kinematics.
     q_arm_pre: np.ndarray | None = None
     q_arm_grasp: np.ndarray | None = None
+    # The plan that was executed.
+    plan: JointPlan | None = None
 
 
 class UnreachableError(Exception):
@@ -105,98 +170,106 @@ class UnreachableError(Exception):
 
 
 def execute_grasp(
-    scenario: Scenario,
-    object_model: str,
-    X_WO: np.ndarray,
-    motion: GraspMotion,
-    meshcat=None,
-    record: bool = True,
-    success_height_m: float = 0.20,
-    closing_dt: float = 0.02,
+    scenario, object_model: str, X_WO: np.ndarray, motion: GraspMotion, meshcat=None, record: bool = True, **kwargs
 ) -> Execution:
-    """Executes a grasp in simulation, judged by physics: the object is a free body on the table.
+    """Executes a grasp from its pre-grasp in simulation, judged by physics: the object is a free body
+    on the table. The robot starts at the pre-grasp.
 
     object_model: SDF file, package:// URL or SDF text of the object; X_WO (4, 4) its initial pose.
     The arm follows inverse-kinematics solutions of the motion's wrist poses (and of the grasp pose
-    raised by lift_m), splined in joint space. Raises UnreachableError when a pose has no solution.
+    raised by the lift), splined in joint space. Raises UnreachableError when a pose has no solution.
+    kwargs go to execute_plan.
     """
     from pipeline.refine import Workcell
 
     workcell = Workcell(scenario, object_model, X_WO)
+    hand = workcell.station.hand
     home = np.asarray(workcell.station.arm.home, float)
-    q_grasp = workcell.solve_ik(motion.X_WH, motion.q_open, home, None)
+    # The arm must not touch its own hand (physics collides them), nor the table.
+    clearance = scenario.refine.clearance
+    q_grasp, why = workcell.solve_arm_clear(motion.X_WH, motion.q_open, home, clearance)
     if q_grasp is None:
-        raise UnreachableError("grasp")
-    q_pre = workcell.solve_ik(motion.X_WH_pre, motion.q_open, q_grasp, None)
+        raise UnreachableError("grasp" + ("" if why == "unreachable" else f" ({why})"))
+    q_pre, why = workcell.solve_arm_clear(motion.X_WH_pre, motion.q_open, q_grasp, clearance)
     if q_pre is None:
-        raise UnreachableError("pre-grasp")
+        raise UnreachableError("pre-grasp" + ("" if why == "unreachable" else f" ({why})"))
     # The lift keeps the wrist's orientation and raises its position.
     X_lift = np.array(motion.X_WH, float)
-    X_lift[2, 3] += motion.lift_m
-    q_lift = workcell.solve_ik(X_lift, motion.q_closed, q_grasp, None)
+    X_lift[2, 3] += scenario.motion.lift_m
+    q_hand = motion.q_open if motion.q_contact is None else motion.q_contact
+    q_lift, why = workcell.solve_arm_clear(X_lift, q_hand, q_grasp, clearance)
     if q_lift is None:
-        raise UnreachableError("lift")
-
-    t_app = motion.settle_s
-    t_close = t_app + motion.approach_s
-    t_closed = t_close + motion.close_s
-    t_lifted = t_closed + motion.lift_s
-    t_end = t_lifted + motion.hold_s
-    q_o, q_c = motion.q_open, motion.q_closed
-    knots = [
-        (0.0, q_pre, q_o),
-        (t_app, q_pre, q_o),
-        (t_close, q_grasp, q_o),
-        (t_closed, q_grasp, q_c),
-        (t_lifted, q_lift, q_c),
-        (t_end, q_lift, q_c),
-    ]
-    plan = JointPlan(knots=knots, t_close=t_close, t_closed=t_closed, t_lifted=t_lifted)
-    execution = execute_plan(scenario, object_model, X_WO, plan, meshcat, record, success_height_m, closing_dt)
+        raise UnreachableError("lift" + ("" if why == "unreachable" else f" ({why})"))
+    fingers = motion.fingers or list(hand.closing.fingers)
+    plan = grasp_plan(
+        [q_pre], [], q_grasp, q_lift, motion.q_open, motion.q_contact, fingers, scenario.motion,
+        workcell.velocity_limits, motion.closing_speed,
+    )  # fmt: skip
+    execution = execute_plan(scenario, object_model, X_WO, plan, meshcat, record, **kwargs)
     execution.q_arm_pre, execution.q_arm_grasp = q_pre, q_grasp
     return execution
 
 
-@dataclasses.dataclass
-class JointPlan:
-    """A robot motion in joint space: knots (t_s, arm joints (n_arm,), actuated hand joints
-    (n_actuated,)) splined by shape-preserving cubics, the robot starting at the first knot; the
-    times at which the hand starts and ends closing and the lift ends (for the trace and the
-    failure modes)."""
-
-    knots: list
-    t_close: float
-    t_closed: float
-    t_lifted: float
-
-    @property
-    def duration(self) -> float:
-        return float(self.knots[-1][0])
+def _motion_of(X_a: np.ndarray, X_b: np.ndarray) -> tuple[float, float]:
+    """(translation m, rotation deg) from pose X_a to X_b (4, 4)."""
+    R = X_a[:3, :3].T @ X_b[:3, :3]
+    angle = np.degrees(np.arccos(np.clip((np.trace(R) - 1) / 2, -1.0, 1.0)))
+    return float(np.linalg.norm(X_b[:3, 3] - X_a[:3, 3])), float(angle)
 
 
 def execute_plan(
-    scenario: Scenario,
+    scenario,
     object_model: str,
     X_WO: np.ndarray,
     plan: JointPlan,
     meshcat=None,
     record: bool = True,
-    success_height_m: float = 0.20,
+    physics: Physics | None = None,
+    disturbance: bool = False,
     closing_dt: float = 0.02,
+    on_sample=None,
 ) -> Execution:
     """Simulates a joint-space plan on a free object resting at X_WO (4, 4); physics decides.
 
-    object_model: SDF file, package:// URL or SDF text of the object.
+    object_model: SDF file, package:// URL or SDF text of the object. physics: the object's friction
+    and mass factor (None: the scenario's friction and the nominal mass). disturbance: after the
+    hold, the judge's disturbance test (scenario.evaluation). The judge's rules are
+    scenario.evaluation's. on_sample: called as on_sample(t, plant, plant_context) at every sample
+    time (every 0.25 s, and every closing_dt while the hand closes and squeezes), for reports.
     """
+    judge: EvaluationConfig = scenario.evaluation
+    if physics is not None:
+        sim = dataclasses.replace(scenario.simulation, object_friction=physics.object_friction)
+        scenario = dataclasses.replace(scenario, simulation=sim)
     station = build_station(scenario, objects={"object": (object_model, RigidTransform(X_WO))})
     plant, builder = station.plant, station.builder
+    body = plant.get_body(plant.GetBodyIndices(station.objects["object"])[0])
     hand = station.hand
     # A phase of zero length (no approach, say) leaves no knot of its own.
     knots = [k for i, k in enumerate(plan.knots) if i == 0 or k[0] > plan.knots[i - 1][0] + 1e-9]
     times = [k[0] for k in knots]
-    t_close, t_closed, t_end = plan.t_close, plan.t_closed, plan.duration
-    _desired_state_source(builder, plant, station.arm_model, times, [k[1] for k in knots], station.arm.joints)
-    _desired_state_source(builder, plant, station.hand_model, times, [k[2] for k in knots], hand.actuated_joints)
+    t_end = plan.duration
+    _arm_source(builder, plant, station.arm_model, times, [k[1] for k in knots], station.arm.joints)
+    closer = None
+    if plan.closing is not None:
+        upto = [k for k in knots if k[0] <= plan.t_close + 1e-9]
+        if len(upto) < 2:
+            upto = [upto[0], (upto[0][0] + 1e-3, upto[0][1], upto[0][2])]
+        approach = _hand_spline(plant, hand, [k[0] for k in upto], [k[2] for k in upto])
+        closer = builder.AddSystem(HandCloser(plant, station.hand_model, hand, approach, plan.closing))
+        builder.Connect(plant.get_state_output_port(), closer.get_input_port())
+        builder.Connect(closer.get_output_port(), plant.get_desired_state_input_port(station.hand_model))
+    else:
+        _arm_source(builder, plant, station.hand_model, times, [k[2] for k in knots], hand.actuated_joints)
+    M = body.default_spatial_inertia()
+    mass = M.get_mass() * (physics.mass_scale if physics is not None else 1.0)
+    t_disturb = t_end
+    if disturbance and judge.disturbance_s > 0:
+        push = builder.AddSystem(
+            _Disturbance(body, t_end, judge.disturbance_s, judge.disturbance_accel, mass, M.get_com())
+        )
+        builder.Connect(push.get_output_port(), plant.get_applied_spatial_force_input_port())
+        t_disturb = t_end + judge.disturbance_s * len(DISTURBANCE_DIRECTIONS)
     visualizer = None
     if meshcat is not None:
         from pipeline.visualise import add_visualizer
@@ -206,39 +279,71 @@ def execute_plan(
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()
     plant_context = plant.GetMyMutableContextFromRoot(context)
+    if physics is not None and physics.mass_scale != 1.0:
+        body.SetSpatialInertiaInBodyFrame(plant_context, SpatialInertia(mass, M.get_com(), M.get_unit_inertia()))
     plant.SetPositions(plant_context, station.arm_model, knots[0][1])
     plant.SetPositions(plant_context, station.hand_model, _hand_positions(plant, station, knots[0][2]))
-    body = plant.get_body(plant.GetBodyIndices(station.objects["object"])[0])
-    z0 = plant.EvalBodyPoseInWorld(plant_context, body).translation()[2]
+    X_WO0 = plant.EvalBodyPoseInWorld(plant_context, body).GetAsMatrix4()
+    z0 = X_WO0[2, 3]
     hand_joints = [plant.GetJointByName(n, station.hand_model) for n in hand.actuated_joints]
     palm = plant.GetBodyByName(hand.base_link, station.hand_model)
     if visualizer is not None and record:
         visualizer.StartRecording()
     simulator.Initialize()
-    trace, closing = [], []
+    closing = plan.closing
+    t_close = plan.t_close
+    t_squeeze = closing.t_squeeze if closing is not None else plan.t_close
+    t_closed = plan.t_closed
+    trace, closing_trace = [], []
+    poses = {}
     t0 = time.perf_counter()
+    marks = [t_close, t_squeeze, t_closed, plan.t_lifted, t_end]
+    if t_disturb > t_end:
+        marks += list(t_end + judge.disturbance_s * np.arange(1, len(DISTURBANCE_DIRECTIONS) + 1))
     sample_times = np.unique(
-        np.r_[
-            np.arange(0.25, t_end + 1e-9, 0.25), np.arange(t_close, t_closed + 1e-9, closing_dt), plan.t_lifted, t_end
-        ].round(6)
+        np.r_[np.arange(0.25, t_disturb + 1e-9, 0.25), np.arange(t_close, t_closed + 1e-9, closing_dt), marks].round(6)
     )
-    lifted_z = None
+    lifted_z = lift = forces = None
+    fingers, stopped = [], []
+
+    def near(a, b):
+        return abs(a - b) < 1e-6
+
+    X_now = X_WO0
+
     for t in sample_times:
+        if t > t_end + 1e-6 and np.linalg.norm(X_now[:3, 3] - poses["end"][:3, 3]) > 2 * judge.disturbance_max_m:
+            # The pushes have already lost the object (it may be falling off the table): the rest fail.
+            break
         simulator.AdvanceTo(float(t))
-        z = float(plant.EvalBodyPoseInWorld(plant_context, body).translation()[2] - z0)
+        if on_sample is not None:
+            on_sample(float(t), plant, plant_context)
+        X_now = plant.EvalBodyPoseInWorld(plant_context, body).GetAsMatrix4()
+        z = float(X_now[2, 3] - z0)
+        for name, mark in (("close", t_close), ("squeeze", t_squeeze), ("end", t_end)):
+            if t >= mark - 1e-6 and name not in poses:
+                poses[name] = X_now
         if t_close - 1e-9 <= t <= t_closed + 1e-9:
             q_now = np.array([j.get_angle(plant_context) for j in hand_joints])
-            X_WO_now = plant.EvalBodyPoseInWorld(plant_context, body).GetAsMatrix4()
             X_WH_now = plant.EvalBodyPoseInWorld(plant_context, palm).GetAsMatrix4()
             touching = fingers_touching(plant, plant_context, hand, body)
-            closing.append((float(t), q_now, touching, X_WO_now, X_WH_now))
-        if abs(t - plan.t_lifted) < 1e-6:
+            closing_trace.append((float(t), q_now, touching, X_now, X_WH_now))
+        if t >= t_squeeze - 1e-6 and closer is not None and not stopped:
+            stopped = closer.stopped_fingers(closer.GetMyContextFromRoot(context)) or [""]
+        if t >= t_closed - 1e-6 and forces is None:
+            forces = finger_normal_forces(plant, plant_context, hand, body)
+        if t >= plan.t_lifted - 1e-6 and lifted_z is None:
             lifted_z = z
-        if abs(t / 0.25 - round(t / 0.25)) < 1e-6 or abs(t - t_end) < 1e-6:
+        if t >= t_end - 1e-6 and lift is None:
+            lift = z
+            fingers = fingers_touching(plant, plant_context, hand, body)
+        if t > t_end + 1e-6 and near((t - t_end) / judge.disturbance_s, round((t - t_end) / judge.disturbance_s)):
+            poses[f"push{int(round((t - t_end) / judge.disturbance_s))}"] = X_now
+        if abs(t / 0.25 - round(t / 0.25)) < 1e-6 or near(t, t_end):
             trace.append((float(t), z))
     wall = time.perf_counter() - t0
-    lift = trace[-1][1]
-    fingers = fingers_touching(plant, plant_context, hand, body)
+    stopped = [f for f in stopped if f]
+    forces = forces or {f.name: 0.0 for f in hand.fingers}
     html = None
     if visualizer is not None:
         if record:
@@ -247,58 +352,64 @@ def execute_plan(
         else:
             diagram.ForcedPublish(context)
         html = meshcat.StaticHtml()
-    success = bool(lift >= success_height_m and len(fingers) >= 2)
-    failure = None
-    if not success:
-        # The lift ends with the object up (within 5 cm of the commanded lift) and the hold drops it,
-        # or it never came up with the hand.
-        failure = "dropped in hold" if lifted_z is not None and lifted_z >= success_height_m else "slipped in lift"
+    gripping = sum(1 for f in forces.values() if f >= judge.grip_force_n)
+    pushed = _motion_of(X_WO0, poses.get("squeeze", X_WO0))[0]
+    moved_m, moved_deg = _motion_of(poses.get("close", X_WO0), poses.get("squeeze", X_WO0))
+    mode = failure_mode(judge, lift, lifted_z, len(fingers), gripping, pushed)
+    disturbance_m = survived = None
+    if t_disturb > t_end:
+        # A push the simulation did not get to (the object was lost before it) counts as lost.
+        last = poses.get(f"push{len(DISTURBANCE_DIRECTIONS)}")
+        marks = [poses["end"]] + [poses.get(f"push{k}", X_now) for k in range(1, len(DISTURBANCE_DIRECTIONS) + 1)]
+        disturbance_m = [float(np.linalg.norm(b[:3, 3] - a[:3, 3])) for a, b in zip(marks[:-1], marks[1:], strict=True)]
+        if last is None:
+            lost = next(k for k in range(1, len(DISTURBANCE_DIRECTIONS) + 1) if f"push{k}" not in poses)
+            disturbance_m[lost - 1 :] = [float("inf")] * (len(DISTURBANCE_DIRECTIONS) - lost + 1)
+        survived = int(sum(d < judge.disturbance_max_m for d in disturbance_m)) if mode is None else 0
     result = LiftResult(
         lift_m=lift,
         fingers_in_contact=fingers,
-        success=success,
+        success=mode is None,
         wall_s=wall,
-        sim_s=t_end,
+        sim_s=t_disturb,
         height_trace=trace,
         html=html,
-        failure_mode=failure,
+        failure_mode=mode,
+        finger_forces_n={k: round(v, 3) for k, v in forces.items()},
+        closing_motion_m=moved_m,
+        closing_motion_deg=moved_deg,
+        pushed_m=pushed,
+        stopped_fingers=stopped,
+        disturbance_m=disturbance_m,
+        disturbances_survived=survived,
     )
-    return Execution(result=result, closing_trace=closing)
+    return Execution(result=result, closing_trace=closing_trace, plan=plan)
 
 
-def run_scripted_grasp(
-    scenario: Scenario, meshcat=None, record: bool = True, success_height_m: float = 0.20
-) -> LiftResult:
-    """Closes the hand on the scenario's cylinder by hand-chosen joint values and lifts it with the arm.
+def run_scripted_grasp(scenario, meshcat=None, record: bool = True) -> LiftResult:
+    """Closes the hand on the scenario's cylinder and lifts it with the arm.
 
-    The wrist pose and the closed joint values come from scenario.scripted_grasp; the hand starts
-    open around the cylinder (no approach).
+    The wrist pose and the contact configuration the fingers close through come from
+    scenario.scripted_grasp; the hand starts open around the cylinder (no approach) and its closing
+    controller closes every finger until contact, then squeezes.
     """
     cfg = scenario.scripted_grasp
     hand = load_hand(scenario.hand)
     q_open = hand.preshape_vector()
-    q_closed = q_open.copy()
+    q_contact = q_open.copy()
     for name, value in cfg.closed.items():
         if name not in hand.actuated_joints:
             raise UserError(f"scripted_grasp.closed: unknown joint '{name}' of hand {hand.id}")
-        q_closed[hand.actuated_joints.index(name)] = value
+        q_contact[hand.actuated_joints.index(name)] = value
     X_WH = pose_to_transform(cfg.X_WH).GetAsMatrix4()
-    motion = GraspMotion(
-        X_WH_pre=X_WH,
-        X_WH=X_WH,
-        q_open=q_open,
-        q_closed=q_closed,
-        settle_s=cfg.settle_s,
-        approach_s=0.0,
-        close_s=cfg.close_s,
-        lift_s=cfg.lift_s,
-        hold_s=cfg.hold_s,
-        lift_m=cfg.lift_m,
-    )
+    motion = GraspMotion(X_WH_pre=X_WH, X_WH=X_WH, q_open=q_open, q_contact=q_contact)
     sdf = cylinder_sdf("cylinder", cfg.object_radius, cfg.object_height, cfg.object_mass)
     X_WO = RigidTransform([*cfg.object_xy, cfg.object_height / 2]).GetAsMatrix4()
+    scripted = dataclasses.replace(
+        scenario, motion=dataclasses.replace(scenario.motion, approach_s=0.0, lift_m=cfg.lift_m, hold_s=cfg.hold_s)
+    )
     try:
-        execution = execute_grasp(scenario, sdf, X_WO, motion, meshcat, record, success_height_m)
+        execution = execute_grasp(scripted, sdf, X_WO, motion, meshcat, record)
     except UnreachableError as e:
         raise UserError(f"the {e} wrist pose of the scripted grasp is out of the arm's reach") from None
     return execution.result
@@ -313,7 +424,7 @@ def _hand_positions(plant, station, q_act: np.ndarray) -> np.ndarray:
     return plant.GetPositions(context, station.hand_model)
 
 
-def settle_object(scenario: Scenario, model, X_WO: np.ndarray, duration: float = 1.0) -> np.ndarray:
+def settle_object(scenario, model, X_WO: np.ndarray, duration: float = 1.0) -> np.ndarray:
     """Returns X_WO (4, 4) of the object after `duration` s resting on the table from pose X_WO.
 
     A plant of the table and the object alone, with the scenario's contact model and friction.

@@ -1,15 +1,131 @@
 """The robot's motion for a chosen grasp, in joint space: home -> pre-grasp (a collision-free path,
 through a via point above the pre-grasp when the direct one is not), the demonstrated approach to
-the grasp (solved at intermediate wrist poses so the hand moves along it), close with a squeeze,
-lift, hold.
+the grasp (solved at intermediate wrist poses so the hand moves along it), close until contact,
+squeeze, lift, hold.
 
-Every knot is an inverse-kinematics solution of pipeline.refine.Workcell; the knots are splined by
-shape-preserving cubics (pipeline.simulate.JointPlan), timed so that no joint exceeds a fraction of
-its velocity limit between knots.
+The arm's knots are inverse-kinematics solutions (pipeline.refine.Workcell), splined by
+shape-preserving cubics and timed so that no joint exceeds a fraction of its velocity limit between
+knots. The hand follows its knots to the end of the approach; from there its closing controller
+(pipeline.closing) closes each finger until contact stops it and then squeezes, by the ClosingPlan.
+This module is the one place that lays out the knots and their timing.
 """
+
+import dataclasses
 
 import numpy as np
 from scipy.spatial.transform import Rotation, Slerp
+
+
+@dataclasses.dataclass
+class MotionConfig:
+    # Seconds at the start before the arm moves (the scene settles).
+    settle_s: float = 0.3
+    # Seconds of the approach from the pre-grasp to the grasp.
+    approach_s: float = 1.0
+    # Seconds of the closing stage (every finger closes until contact stops it) and of the squeeze
+    # that follows it, a stage of its own.
+    close_s: float = 1.5
+    squeeze_s: float = 0.5
+    # The lift of the wrist after the squeeze (m), its least duration (s), and the hold (s).
+    lift_m: float = 0.25
+    lift_s: float = 2.0
+    hold_s: float = 2.0
+    # The arm moves at most this fraction of its joint velocity limits between knots.
+    velocity_fraction: float = 0.25
+
+
+@dataclasses.dataclass
+class ClosingPlan:
+    """What the hand does from the end of the approach: which fingers close, and when.
+
+    q_start: (n_actuated,) the hand when closing begins (the arrival pre-shape); q_contact:
+    (n_actuated,) the planned contact configuration each finger goes through first (None: close
+    from q_start along the flexion directions straight away, as a recording does); fingers: the
+    names of the fingers that close on past q_contact and squeeze (the others go to q_contact and
+    stay there).
+    """
+
+    q_start: np.ndarray
+    q_contact: np.ndarray | None
+    fingers: list[str]
+    # Times (s): closing begins, the squeeze begins (the closing stage ends), the squeeze ends.
+    t_close: float
+    t_squeeze: float
+    t_squeezed: float
+    # Closing speed along the path (rad/s); None: the hand description's.
+    speed: float | None = None
+
+
+@dataclasses.dataclass
+class JointPlan:
+    """A robot motion in joint space: knots (t_s, arm joints (n_arm,), actuated hand joints
+    (n_actuated,)) splined by shape-preserving cubics, the robot starting at the first knot. The hand
+    follows its knots until the closing begins (closing.t_close) and its closing controller after.
+    t_close: the closing begins; t_closed: the squeeze ends (the lift begins); t_lifted: the lift
+    ends (the hold begins)."""
+
+    knots: list
+    t_close: float
+    t_closed: float
+    t_lifted: float
+    closing: ClosingPlan | None = None
+
+    @property
+    def duration(self) -> float:
+        return float(self.knots[-1][0])
+
+
+def segment_time(q_a, q_b, velocity_limits: np.ndarray, fraction: float, minimum: float = 0.5) -> float:
+    """Seconds for the arm to move q_a -> q_b at `fraction` of its joint velocity limits (n_arm,) (the
+    spline's peak speed is about 1.5 times its mean)."""
+    return max(minimum, 1.5 * float(np.max(np.abs(np.asarray(q_b) - q_a) / (fraction * velocity_limits))))
+
+
+def grasp_plan(
+    way: list,
+    approach: list,
+    q_grasp: np.ndarray,
+    q_lift: np.ndarray,
+    q_open: np.ndarray,
+    q_contact: np.ndarray | None,
+    fingers: list[str],
+    cfg: MotionConfig,
+    velocity_limits: np.ndarray,
+    closing_speed: float | None = None,
+) -> JointPlan:
+    """Returns the JointPlan of a grasp: the arm along `way` ([start, ..., pre-grasp] arm joints; the
+    robot starts at way[0]), then through `approach` (arm joints at wrist poses between the pre-grasp
+    and the grasp) to q_grasp in approach_s, the hand open at q_open (n_actuated,) all the way; then
+    the closing stage and the squeeze with the arm still, the lift to q_lift and the hold."""
+    t = cfg.settle_s
+    knots = [(0.0, way[0], q_open), (t, way[0], q_open)]
+    for a, b in zip(way[:-1], way[1:], strict=True):
+        t += segment_time(a, b, velocity_limits, cfg.velocity_fraction)
+        knots.append((t, b, q_open))
+    step = cfg.approach_s / (len(approach) + 1)
+    for q_k in [*approach, q_grasp]:
+        t += step
+        knots.append((t, q_k, q_open))
+    t_close = t
+    t_squeeze = t_close + cfg.close_s
+    t_squeezed = t_squeeze + cfg.squeeze_s
+    # From t_close the hand's set-points come from its closing controller; these knot values only
+    # keep the spline's shape.
+    knots.append((t_squeezed, q_grasp, q_open))
+    t = t_squeezed + max(cfg.lift_s, segment_time(q_grasp, q_lift, velocity_limits, cfg.velocity_fraction))
+    knots.append((t, q_lift, q_open))
+    t_lifted = t
+    knots.append((t + cfg.hold_s, q_lift, q_open))
+    closing = ClosingPlan(
+        q_start=np.asarray(q_open, float),
+        q_contact=None if q_contact is None else np.asarray(q_contact, float),
+        fingers=list(fingers),
+        t_close=t_close,
+        t_squeeze=t_squeeze,
+        t_squeezed=t_squeezed,
+        speed=closing_speed,
+    )
+    return JointPlan(knots=knots, t_close=t_close, t_closed=t_squeezed, t_lifted=t_lifted, closing=closing)
 
 
 def interpolate_poses(X_a: np.ndarray, X_b: np.ndarray, n: int) -> list[np.ndarray]:
@@ -36,10 +152,3 @@ def path_violation(
         if why is not None:
             return why
     return None
-
-
-def segment_time(workcell, q_a, q_b, fraction: float, minimum: float = 0.5) -> float:
-    """Seconds for the arm to move q_a -> q_b at `fraction` of its joint velocity limits (the
-    spline's peak speed is about 1.5 times its mean)."""
-    limits = np.array([j.velocity_upper_limits()[0] for j in workcell.arm_joints])
-    return max(minimum, 1.5 * float(np.max(np.abs(np.asarray(q_b) - q_a) / (fraction * limits))))

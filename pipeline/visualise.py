@@ -5,6 +5,8 @@ import dataclasses
 import numpy as np
 from pydrake.geometry import Meshcat, MeshcatParams, MeshcatVisualizer, MeshcatVisualizerParams, Role
 
+from pipeline.errors import UserError
+
 
 def start_meshcat(port: int | None = None) -> Meshcat:
     """Returns a Meshcat server bound to 127.0.0.1 (never another interface), unless the environment
@@ -37,7 +39,8 @@ class InteractiveRecorder:
     and for every actuated joint of the pre-shape, a button that closes the hand in simulation and
     saves the demonstration when the grasp lifts the object.
 
-    The closing target comes from the demonstration's `recording.closed`. Run `run()` for the live
+    The fingers named by `recording.grip_fingers` close with the hand's closing controller until
+    contact stops them, gently (`recording.closing_speed`). Run `run()` for the live
     loop; `step()` updates the drawn hand from the sliders; `close_and_save()` is the button.
     """
 
@@ -128,7 +131,11 @@ class InteractiveRecorder:
         pose, joints = self.values()
         rec = dataclasses.replace(self.demo.recording, X_PH=pose, preshape=joints)
         demo = dataclasses.replace(self.demo, recording=rec)
-        recorded, _ = record(demo, self.scenario)
+        try:
+            recorded, _ = record(demo, self.scenario)
+        except UserError as e:
+            print(f"not saved: {e}")
+            return None
         result = execute_demonstration(recorded, self.scenario).result
         self.last_result = result
         if result.success:

@@ -136,7 +136,7 @@ def test_fused_score_matches_the_densities_and_the_probes(handle_problem):
 
     problem, _ = handle_problem
     X_WH, q = initialise(problem, 400, np.random.default_rng(4))
-    per_link, depth = problem.scorer(X_WH, problem.kin.full_joints(q), problem.config.table_z)
+    per_link, depth, below = problem.scorer(X_WH, problem.kin.full_joints(q), problem.config.table_z)
     X_WL = problem.kin.links(X_WH, q)
     for k, (name, i) in enumerate(zip(problem.links, problem.link_index, strict=True)):
         quat = Rotation.from_matrix(X_WL[:, i, :3, :3]).as_quat()
@@ -144,7 +144,9 @@ def test_fused_score_matches_the_densities_and_the_probes(handle_problem):
         assert np.array_equal(np.isfinite(ref), np.isfinite(per_link[:, k])), name
         ok = np.isfinite(ref)
         assert np.allclose(per_link[ok, k], ref[ok], atol=1e-9), name
-    assert np.allclose(depth, penetration(problem, X_WL), atol=1e-12)
+    ref_depth, ref_below = penetration(problem, X_WL)
+    assert np.allclose(depth, ref_depth, atol=1e-12)
+    assert np.allclose(below, ref_below, atol=1e-12)
     assert (depth > 0).mean() > 0.05  # initial samples often collide
 
 

@@ -21,12 +21,27 @@ def test_scripted_grasp_lifts_the_cylinder():
 
 
 @pytest.mark.slow
-def test_open_hand_lifts_nothing():
-    """The same motion with the fingers left open: the arm rises and the cylinder stays on the table."""
+def test_scripted_grasp_squeezes_after_contact_stops_the_fingers():
+    """Each finger closes until contact stops it, then squeezes with its grip torque: the fingers on
+    the cylinder press it with about grip_torque / lever newtons, and contact stopped them."""
+    r = run_scripted_grasp(load_scenario())
+    assert {"thumb", "index"} <= set(r.stopped_fingers)
+    pressing = [f for f, n in r.finger_forces_n.items() if n >= 1.0]
+    assert len(pressing) >= 2 and r.finger_forces_n["thumb"] > 3.0, r.finger_forces_n
+    # Closing did not push the cylinder: the fingers stop where they touch.
+    assert r.closing_motion_m < 0.005, r.closing_motion_m
+
+
+@pytest.mark.slow
+def test_hand_above_the_cylinder_closes_on_nothing():
+    """The same motion with the hand 15 cm too high: every finger closes on air, the arm rises and the
+    cylinder stays on the table, and the judge names the failure."""
     scenario = load_scenario()
-    scenario.scripted_grasp.closed = {}  # (YAML overlays merge maps, so clear it here)
+    scenario.scripted_grasp.X_WH.xyz[2] += 0.15
     r = run_scripted_grasp(scenario)
     assert abs(r.lift_m) < 0.02 and not r.success
+    assert r.failure_mode == "closed on nothing", r.failure_mode
+    assert all(n < 1.0 for n in r.finger_forces_n.values()), r.finger_forces_n
 
 
 @pytest.mark.slow

@@ -35,3 +35,15 @@ open_preshape:
 # Drake's Allegro model limits every joint to 0.7 N m: a stiff drive reaches that limit 0.18 rad past
 # contact (at kp 1.5 the power grasp lifted 1 of 11 YCB trials, at 4.0 3 of 12; noise-level, kept).
 gains: {kp: 4.0, kd: 0.05}
+# The closing controller (schema: pipeline/hand.py, Closing): close along the flexion direction
+# until contact stops the finger, then squeeze with grip_torque (N m along the direction; Drake's
+# model limits every joint to 0.7 N m).
+closing:
+  speed: 1.0
+  touch_torque: 0.02
+  max_travel: 1.5
+  fingers:
+    thumb: {flexion: {joint_13: 0.5, joint_14: 1.0, joint_15: 1.0}, grip_torque: 0.9}
+    index: {flexion: {joint_1: 1.0, joint_2: 1.0, joint_3: 1.0}, grip_torque: 0.9}
+    middle: {flexion: {joint_5: 1.0, joint_6: 1.0, joint_7: 1.0}, grip_torque: 0.9}
+    ring: {flexion: {joint_9: 1.0, joint_10: 1.0, joint_11: 1.0}, grip_torque: 0.9}

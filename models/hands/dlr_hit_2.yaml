@@ -49,3 +49,19 @@ open_preshape:
   little_j1: 0.1
 # In-plant PD gains of the joint drives (N m / rad, N m s / rad).
 gains: {kp: 4.0, kd: 0.08}
+# The closing controller (schema: pipeline/hand.py, Closing): each finger closes along its flexion
+# direction at `speed` until its drive senses `touch_torque` along the way (contact stops it), then
+# squeezes with grip_torque (N m along the direction; the drives' limit is 2 N m per joint). The
+# touch torque is well above what moving a finger freely takes (its joint damping, 0.005 N m at
+# 1 rad/s), low enough to sense a contact near the knuckle. The abduction joints (j0) hold their
+# value. A fingertip's grip force is roughly grip_torque / 0.1 m.
+closing:
+  speed: 1.0
+  touch_torque: 0.02
+  max_travel: 1.5
+  fingers:
+    thumb: {flexion: {thumb_j1: 1.0, thumb_j2: 1.0}, grip_torque: 1.6}
+    index: {flexion: {index_j1: 1.0, index_j2: 1.0}, grip_torque: 1.2}
+    middle: {flexion: {middle_j1: 1.0, middle_j2: 1.0}, grip_torque: 1.2}
+    ring: {flexion: {ring_j1: 1.0, ring_j2: 1.0}, grip_torque: 1.2}
+    little: {flexion: {little_j1: 1.0, little_j2: 1.0}, grip_torque: 1.2}

@@ -4,6 +4,8 @@ name: power-coke_bottle
 hand: allegro
 grasp_type: power
 source: 'recorded in Drake simulation by grasp-transfer record (fingers touching at h_g: index, middle, ring, thumb)'
+grip_fingers: [thumb, index, middle, ring]
+object_motion: []
 object:
   id: coke_bottle
   rest_pose: 0
@@ -16,8 +18,8 @@ recording:
   approach_distance: 0.06
   approach_direction_H: [1.0, 0.0, 0.0]
   preshape: {}
-  closed: {joint_1: 1.4, joint_2: 1.4, joint_3: 1.4, joint_5: 1.4, joint_6: 1.4, joint_7: 1.4, joint_9: 1.4, joint_10: 1.4,
-    joint_11: 1.4, joint_12: 1.3, joint_13: 1.0, joint_14: 1.2, joint_15: 1.2}
+  grip_fingers: [thumb, index, middle, ring]
+  closing_speed: 0.3
 approach:
 - label: h_t
   X_WH:

@@ -4,6 +4,8 @@ name: handle-mug_1
 hand: dlr_hand_2
 grasp_type: handle
 source: 'recorded in Drake simulation by grasp-transfer record (fingers touching at h_g: index, middle, thumb)'
+grip_fingers: [thumb, index, middle]
+object_motion: []
 object:
   id: mug_1
   rest_pose: 0
@@ -16,7 +18,8 @@ recording:
   approach_distance: 0.06
   approach_direction_H: [0.0, 0.0, 1.0]
   preshape: {thumb_j1: 0.0, thumb_j2: 0.0, ring_j1: 1.2, ring_j2: 1.2}
-  closed: {thumb_j1: 1.0, thumb_j2: 0.8, index_j1: 0.7, index_j2: 0.9, middle_j1: 0.7, middle_j2: 0.9}
+  grip_fingers: [thumb, index, middle]
+  closing_speed: 0.3
 approach:
 - label: h_t
   X_WH:

@@ -4,6 +4,8 @@ name: top-mug_1
 hand: dlr_hand_2
 grasp_type: top
 source: 'recorded in Drake simulation by grasp-transfer record (fingers touching at h_g: index, middle, thumb)'
+grip_fingers: [thumb, index, middle]
+object_motion: []
 object:
   id: mug_1
   rest_pose: 0
@@ -16,8 +18,8 @@ recording:
   approach_distance: 0.06
   approach_direction_H: [0.0, 0.0, 1.0]
   preshape: {thumb_j1: 0.0, thumb_j2: 0.0}
-  closed: {thumb_j1: 1.2, thumb_j2: 0.8, index_j1: 0.6, index_j2: 0.9, middle_j1: 0.6, middle_j2: 0.9, ring_j1: 0.6,
-    ring_j2: 0.9}
+  grip_fingers: [thumb, index, middle, ring]
+  closing_speed: 0.3
 approach:
 - label: h_t
   X_WH:

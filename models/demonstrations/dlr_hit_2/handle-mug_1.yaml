@@ -4,6 +4,8 @@ name: handle-mug_1
 hand: dlr_hit_2
 grasp_type: handle
 source: 'recorded in Drake simulation by grasp-transfer record (fingers touching at h_g: index, thumb)'
+grip_fingers: [thumb, index]
+object_motion: []
 object:
   id: mug_1
   rest_pose: 0
@@ -17,7 +19,8 @@ recording:
   approach_direction_H: [0.0, 0.0, 1.0]
   preshape: {thumb_j1: 0.0, thumb_j2: 0.0, index_j1: 0.0, middle_j1: 1.4, middle_j2: 1.1, ring_j1: 1.4, ring_j2: 1.1,
     little_j1: 1.4, little_j2: 1.1}
-  closed: {thumb_j1: 1.2, thumb_j2: 0.6, index_j1: 0.5, index_j2: 0.9}
+  grip_fingers: [thumb, index]
+  closing_speed: 0.3
 approach:
 - label: h_t
   X_WH:

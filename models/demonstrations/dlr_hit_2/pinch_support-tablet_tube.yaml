@@ -4,6 +4,8 @@ name: pinch_support-tablet_tube
 hand: dlr_hit_2
 grasp_type: pinch_support
 source: 'recorded in Drake simulation by grasp-transfer record (fingers touching at h_g: index, middle, thumb)'
+grip_fingers: [thumb, index, middle]
+object_motion: []
 object:
   id: tablet_tube
   rest_pose: 0
@@ -16,7 +18,8 @@ recording:
   approach_distance: 0.06
   approach_direction_H: [0.0, 0.0, 1.0]
   preshape: {thumb_j1: 0.5, thumb_j2: 0.35}
-  closed: {thumb_j1: 1.45, thumb_j2: 0.9, index_j1: 0.25, index_j2: 0.5, middle_j1: 0.25, middle_j2: 0.5}
+  grip_fingers: [thumb, index, middle]
+  closing_speed: 0.3
 approach:
 - label: h_t
   X_WH:

@@ -4,6 +4,8 @@ name: power-coke_bottle
 hand: dlr_hit_2
 grasp_type: power
 source: 'recorded in Drake simulation by grasp-transfer record (fingers touching at h_g: index, middle, thumb)'
+grip_fingers: [thumb, index, middle]
+object_motion: []
 object:
   id: coke_bottle
   rest_pose: 0
@@ -16,8 +18,8 @@ recording:
   approach_distance: 0.08
   approach_direction_H: [0.0, 0.0, 1.0]
   preshape: {thumb_j1: 0.0, thumb_j2: 0.0}
-  closed: {thumb_j1: 1.2, thumb_j2: 0.8, index_j1: 0.6, index_j2: 0.8, middle_j1: 0.6, middle_j2: 0.8, ring_j1: 0.6,
-    ring_j2: 0.8, little_j1: 0.6, little_j2: 0.8}
+  grip_fingers: [thumb, index, middle, ring, little]
+  closing_speed: 0.3
 approach:
 - label: h_t
   X_WH:

@@ -5,6 +5,8 @@ hand: dlr_hit_2
 grasp_type: rim
 source: 'recorded in Drake simulation by grasp-transfer record (fingers touching at h_g: index, little, middle,
   ring, thumb)'
+grip_fingers: [thumb, index, middle, ring, little]
+object_motion: []
 object:
   id: mug_2
   rest_pose: 0
@@ -17,8 +19,8 @@ recording:
   approach_distance: 0.06
   approach_direction_H: [0.0, 0.0, 1.0]
   preshape: {thumb_j1: 0.6, thumb_j2: 0.0}
-  closed: {thumb_j1: 1.3, thumb_j2: 0.3, index_j1: 0.3, index_j2: 0.5, middle_j1: 0.3, middle_j2: 0.5, ring_j1: 0.3,
-    ring_j2: 0.5, little_j1: 0.3, little_j2: 0.5}
+  grip_fingers: [thumb, index, middle, ring, little]
+  closing_speed: 0.3
 approach:
 - label: h_t
   X_WH:
