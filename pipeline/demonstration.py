@@ -258,6 +258,10 @@ def record(demo: Demonstration, scenario, meshcat=None):
     motion = GraspMotion(
         X_WH_pre=X_WH_pre, X_WH=X_WH, q_open=q_open, fingers=list(rec.grip_fingers), closing_speed=rec.closing_speed
     )
+    # The closing stage lasts as long as a finger's whole travel takes at the recording's speed, so
+    # that every finger reaches the object (or the end of its travel) before the squeeze.
+    close_s = hand.closing.max_travel / rec.closing_speed + 0.2
+    scenario = dataclasses.replace(scenario, motion=dataclasses.replace(scenario.motion, close_s=close_s))
     try:
         execution = execute_grasp(scenario, str(model.sdf_path), X_WO, motion, meshcat=meshcat)
     except UnreachableError as e:
@@ -266,7 +270,9 @@ def record(demo: Demonstration, scenario, meshcat=None):
     # h_g: the last sample of the closing stage, every finger stopped by contact (or at its end).
     at_g = [s for s in execution.closing_trace if s[0] <= closing.t_squeeze + 1e-9][-1]
     _, q_g, touching, X_WO_act, X_WH_act = at_g
-    if not touching:
+    # The fingers contact stopped (they hold there without pressing until the squeeze) or touching.
+    stopped = set(execution.result.stopped_fingers) | set(touching)
+    if not stopped:
         raise UserError(f"demonstration {demo.name}: the hand touches nothing when it closes")
     moved_m, moved_deg = _pose_change(X_WO, X_WO_act)
     if moved_m > MAX_RECORDED_MOTION[0] or moved_deg > MAX_RECORDED_MOTION[1]:
@@ -281,7 +287,6 @@ def record(demo: Demonstration, scenario, meshcat=None):
     # relation, with the object at rest.
     X_WO_g = X_WH @ np.linalg.inv(X_WH_act) @ X_WO_act
     # The grip fingers: those that closed and were stopped by contact, or touch at h_g.
-    stopped = set(execution.result.stopped_fingers) | set(touching)
     closed = [f for f in (rec.grip_fingers or list(hand.closing.fingers)) if f in stopped]
 
     def point(label, X, q, X_WO=None):
@@ -300,7 +305,7 @@ def record(demo: Demonstration, scenario, meshcat=None):
         grip_fingers=closed,
         object_motion=[moved_m, moved_deg],
         source="recorded in Drake simulation by grasp-transfer record "
-        f"(fingers touching at h_g: {', '.join(sorted(touching))})",
+        f"(fingers stopped by contact at h_g: {', '.join(sorted(stopped))})",
     )
     return recorded, execution
 

@@ -115,6 +115,11 @@ class Trial:
     closing_motion_deg: float = 0.0
     pushed_mm: float = 0.0
     disturbances_survived: int | None = None
+    # The planner's prediction for the executed candidate (pipeline.grasp_quality): the force its
+    # predicted contacts resist in the weakest direction over the force needed, and the fingers
+    # predicted to reach the surface; None when not assessed.
+    hold_margin: float | None = None
+    predicted_fingers: list | None = None
 
     def as_dict(self) -> dict:
         d = dataclasses.asdict(self)
@@ -290,6 +295,10 @@ def run_trial_detailed(
     )
     detail["execution_s"] = refined.plan.duration
     r = execution.result
+    hold = result.holdability if result is not None else None
+    if hold is not None and refined.cluster < len(hold.holds):
+        base["hold_margin"] = round(float(hold.margin[refined.cluster]), 3)
+        base["predicted_fingers"] = list(hold.reached[refined.cluster])
     trial = Trial(
         success=r.success,
         failure_mode=r.failure_mode,

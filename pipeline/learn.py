@@ -36,6 +36,9 @@ class LearnedModel:
     X_WH_t: np.ndarray
     X_WH_g: np.ndarray
     meta: dict = dataclasses.field(default_factory=dict)
+    # The fingers that closed on the object in the demonstration (they close and squeeze when the
+    # grasp is executed; empty: every finger of the hand's closing section).
+    grip_fingers: list = dataclasses.field(default_factory=list)
 
     def kernels_per_link(self) -> dict[str, int]:
         return {name: m.density_.n_kernels for name, m in self.contact_models.items()}
@@ -112,9 +115,12 @@ def learn(demo, scenario, partial: bool = False) -> LearnedModel:
         "features_s": round(t_features, 3),
         "links": {name: int(m.n_points_) for name, m in contact_models.items()},
         "links_without_model": [name for name in hand.links if name not in contact_models],
+        "grip_fingers": list(demo.grip_fingers),
         "versions": _versions(),
     }
-    return LearnedModel(demo.name, hand.id, demo.grasp_type, contact_models, hand_model, X_WH_t, X_WH_g, meta)
+    return LearnedModel(
+        demo.name, hand.id, demo.grasp_type, contact_models, hand_model, X_WH_t, X_WH_g, meta, list(demo.grip_fingers)
+    )
 
 
 def _as_plain(obj):
@@ -194,5 +200,6 @@ def load(folder: Path) -> LearnedModel:
     jd.h_, jd.log_w_, jd.sigma_ = arrays["hand/h"], arrays["hand/log_w"], arrays["hand/sigma"]
     hm.density_ = jd
     return LearnedModel(
-        meta["demo"], meta["hand"], meta["grasp_type"], contact_models, hm, arrays["X_WH_t"], arrays["X_WH_g"], meta
-    )
+        meta["demo"], meta["hand"], meta["grasp_type"], contact_models, hm, arrays["X_WH_t"], arrays["X_WH_g"], meta,
+        list(meta.get("grip_fingers", [])),
+    )  # fmt: skip

@@ -11,6 +11,8 @@ import time
 import numpy as np
 
 from pipeline.features import compute_features
+from pipeline.grasp_quality import HoldConfig, assess
+from pipeline.grasp_quality import rank as rank_by_holding
 from pipeline.optimise import LinkProbes, OptimiseConfig, Problem, arrival_openings, cluster, optimise
 from pipeline.query_density import QueryConfig, build_query_densities
 
@@ -28,6 +30,8 @@ class PlanConfig:
     query: QueryConfig = dataclasses.field(default_factory=QueryConfig)
     # Optimisation.
     optimise: OptimiseConfig = dataclasses.field(default_factory=OptimiseConfig)
+    # Ranking the clusters by whether they can hold (pipeline.grasp_quality).
+    hold: HoldConfig = dataclasses.field(default_factory=HoldConfig)
 
 
 @dataclasses.dataclass
@@ -46,6 +50,9 @@ class PlanResult:
     features: object = None
     query: dict | None = None
     openings: np.ndarray | None = None
+    # The holdability of the assessed cluster representatives (pipeline.grasp_quality.Holdability),
+    # in the order of `clusters`' first entries; None when not assessed.
+    holdability: object = None
 
 
 @functools.lru_cache(maxsize=4)
@@ -95,7 +102,38 @@ def plan(learned, points: np.ndarray, normals: np.ndarray, scenario, rng: np.ran
     t0 = time.perf_counter()
     clusters = cluster(X, q, s)
     t["cluster_s"] = time.perf_counter() - t0
-    return PlanResult(X, q, s, per_link, problem.links, clusters, t, features, query, openings)
+    holdability = None
+    if cfg.hold.enabled and clusters:
+        # The clusters that can hold first (each group in score order), then the rest.
+        t0 = time.perf_counter()
+        head, tail = clusters[: cfg.hold.candidates], clusters[cfg.hold.candidates :]
+        reps = np.array([c["representative"] for c in head])
+        fingers = grip_fingers(learned, problem.kin.hand)
+        holdability = assess(problem, X[reps], q[reps], fingers, cfg.hold)
+        order = rank_by_holding(s[reps], holdability, min(2, len(fingers)))
+        clusters = [head[i] for i in order] + tail
+        holdability = _reordered(holdability, order)
+        t["hold_s"] = time.perf_counter() - t0
+    return PlanResult(X, q, s, per_link, problem.links, clusters, t, features, query, openings, holdability)
+
+
+def grip_fingers(learned, hand) -> list[str]:
+    """The fingers that close and squeeze in a grasp of this model: the demonstration's grip fingers
+    (every finger of the hand's closing section when it names none)."""
+    named = [f for f in learned.grip_fingers if f in hand.closing.fingers]
+    return named or list(hand.closing.fingers)
+
+
+def _reordered(h, order):
+    import dataclasses as dc
+
+    return dc.replace(
+        h,
+        contacts=[h.contacts[i] for i in order],
+        reached=[h.reached[i] for i in order],
+        capacity=h.capacity[order],
+        holds=h.holds[order],
+    )
 
 
 PLAN_SCHEMA = "grasp-transfer/plan/1"

@@ -39,8 +39,9 @@ class RefineConfig:
     # to these) while the open hand collides: arriving at the contact configuration itself (0) is
     # the last resort.
     openings: list[float] = dataclasses.field(default_factory=lambda: [1.0, 0.5, 0.0])
-    # Random restarts of each inverse-kinematics solve after the seeded one.
-    ik_restarts: int = 2
+    # Random restarts of each inverse-kinematics solve after the seeded one (they cost time only when a
+    # solve fails: at 2, lift poses the arm reaches from elsewhere were refused as unreachable).
+    ik_restarts: int = 5
     # Wrist poses checked along the lift (the arm carrying the closed hand must not fold into it).
     lift_samples: int = 2
 
@@ -148,6 +149,11 @@ class Workcell:
             n: plant.GetJointByName(n, station.hand_model)
             for n in [*station.hand.actuated_joints, *(c.joint for c in station.hand.coupled_joints)]
         }
+        # Joint values measured in simulation may lie a hair outside their limits, which the IK's
+        # limits would make infeasible: the hand is set within them.
+        self._hand_limits = {
+            n: (j.position_lower_limits()[0], j.position_upper_limits()[0]) for n, j in self.hand_joints.items()
+        }
         self.H = plant.GetBodyByName(station.hand.base_link, station.hand_model).body_frame()
         self.lower = np.array([j.position_lower_limits()[0] for j in self.arm_joints])
         self.upper = np.array([j.position_upper_limits()[0] for j in self.arm_joints])
@@ -162,7 +168,7 @@ class Workcell:
         q = self.plant.GetPositions(context).copy()
         q[self.arm_index] = q_arm
         for name, value in self.station.hand.joint_values(q_hand).items():
-            q[self.hand_joints[name].position_start()] = value
+            q[self.hand_joints[name].position_start()] = np.clip(value, *self._hand_limits[name])
         self.plant.SetPositions(context, q)
         return context
 

@@ -186,18 +186,18 @@ def execute_grasp(
     hand = workcell.station.hand
     home = np.asarray(workcell.station.arm.home, float)
     # The arm must not touch its own hand (physics collides them), nor the table.
-    clearance = scenario.refine.clearance
-    q_grasp, why = workcell.solve_arm_clear(motion.X_WH, motion.q_open, home, clearance)
+    clearance, restarts = scenario.refine.clearance, 10
+    q_grasp, why = workcell.solve_arm_clear(motion.X_WH, motion.q_open, home, clearance, restarts)
     if q_grasp is None:
         raise UnreachableError("grasp" + ("" if why == "unreachable" else f" ({why})"))
-    q_pre, why = workcell.solve_arm_clear(motion.X_WH_pre, motion.q_open, q_grasp, clearance)
+    q_pre, why = workcell.solve_arm_clear(motion.X_WH_pre, motion.q_open, q_grasp, clearance, restarts)
     if q_pre is None:
         raise UnreachableError("pre-grasp" + ("" if why == "unreachable" else f" ({why})"))
     # The lift keeps the wrist's orientation and raises its position.
     X_lift = np.array(motion.X_WH, float)
     X_lift[2, 3] += scenario.motion.lift_m
     q_hand = motion.q_open if motion.q_contact is None else motion.q_contact
-    q_lift, why = workcell.solve_arm_clear(X_lift, q_hand, q_grasp, clearance)
+    q_lift, why = workcell.solve_arm_clear(X_lift, q_hand, q_grasp, clearance, restarts)
     if q_lift is None:
         raise UnreachableError("lift" + ("" if why == "unreachable" else f" ({why})"))
     fingers = motion.fingers or list(hand.closing.fingers)

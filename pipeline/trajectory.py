@@ -22,9 +22,10 @@ class MotionConfig:
     settle_s: float = 0.3
     # Seconds of the approach from the pre-grasp to the grasp.
     approach_s: float = 1.0
-    # Seconds of the closing stage (every finger closes until contact stops it) and of the squeeze
-    # that follows it, a stage of its own.
-    close_s: float = 1.5
+    # Seconds of the closing stage (every finger closes until contact stops it: at 1 rad/s, through
+    # the arrival opening and on past the contact configuration) and of the squeeze that follows it,
+    # a stage of its own.
+    close_s: float = 2.0
     squeeze_s: float = 0.5
     # The lift of the wrist after the squeeze (m), its least duration (s), and the hold (s).
     lift_m: float = 0.25

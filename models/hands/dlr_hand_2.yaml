@@ -37,13 +37,14 @@ open_preshape:
   ring_j1: 0.1
 gains: {kp: 6.0, kd: 0.12}
 # The closing controller (schema: pipeline/hand.py, Closing): close along the flexion direction
-# until contact stops the finger, then squeeze with grip_torque (N m; the drives' limit is 4 N m).
+# until contact stops the finger, then squeeze with grip_torque (N m; the drives' limit is 4 N m; the
+# real hand's fingertips press up to about 30 N, some 4 N m over its 0.14 m fingers).
 closing:
   speed: 1.0
   touch_torque: 0.03
   max_travel: 1.5
   fingers:
-    thumb: {flexion: {thumb_j1: 1.0, thumb_j2: 1.0}, grip_torque: 2.0}
-    index: {flexion: {index_j1: 1.0, index_j2: 1.0}, grip_torque: 1.6}
-    middle: {flexion: {middle_j1: 1.0, middle_j2: 1.0}, grip_torque: 1.6}
-    ring: {flexion: {ring_j1: 1.0, ring_j2: 1.0}, grip_torque: 1.6}
+    thumb: {flexion: {thumb_j1: 1.0, thumb_j2: 1.0}, grip_torque: 3.5}
+    index: {flexion: {index_j1: 1.0, index_j2: 1.0}, grip_torque: 3.0}
+    middle: {flexion: {middle_j1: 1.0, middle_j2: 1.0}, grip_torque: 3.0}
+    ring: {flexion: {ring_j1: 1.0, ring_j2: 1.0}, grip_torque: 3.0}

@@ -5,7 +5,7 @@ hand: dlr_hit_2
 grasp_type: pinch
 source: 'recorded in Drake simulation by grasp-transfer record (fingers touching at h_g: index, middle, ring, thumb)'
 grip_fingers: [thumb, index, middle, ring]
-object_motion: []
+object_motion: [0.0, 0.0806]
 object:
   id: coke_bottle
   rest_pose: 0
@@ -31,9 +31,9 @@ approach:
   X_WH:
     xyz: [0.052, 0.022, 0.29]
     rpy_deg: [180.0, -0.0, 0.0]
-  joints: {thumb_j0: -0.129666, thumb_j1: -6.0e-06, thumb_j2: 0.425726, index_j0: 0.045768, index_j1: 0.02919, index_j2: 0.452418,
-    middle_j0: 0.137711, middle_j1: 0.106382, middle_j2: 0.502327, ring_j0: 0.103189, ring_j1: 0.371867, ring_j2: 0.690084,
-    little_j0: 3.0e-06, little_j1: 0.500114, little_j2: 0.799703}
+  joints: {thumb_j0: 0.000117, thumb_j1: 0.191826, thumb_j2: 0.192641, index_j0: -0.000129, index_j1: 0.115064,
+    index_j2: 0.015968, middle_j0: 0.000106, middle_j1: 0.118637, middle_j2: 0.019715, ring_j0: 0.000785, ring_j1: 0.245575,
+    ring_j2: 0.146935, little_j0: 0.0, little_j1: 0.406691, little_j2: 0.306424}
   X_WO:
-    xyz: [0.110506, -0.007878, 0.00723]
-    rpy_deg: [-4.0637, 0.2181, -11.2291]
+    xyz: [0.100199, 7.9e-05, -8.4e-05]
+    rpy_deg: [0.0848, -0.1241, -0.0063]

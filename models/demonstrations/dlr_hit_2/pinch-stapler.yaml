@@ -3,9 +3,10 @@
 name: pinch-stapler
 hand: dlr_hit_2
 grasp_type: pinch
-source: 'recorded in Drake simulation by grasp-transfer record (fingers touching at h_g: index, middle, thumb)'
-grip_fingers: [thumb, index, middle]
-object_motion: []
+source: 'recorded in Drake simulation by grasp-transfer record (fingers stopped by contact at h_g: index, little,
+  middle, ring, thumb)'
+grip_fingers: [thumb, index, middle, ring, little]
+object_motion: [0.0006, 0.0331]
 object:
   id: stapler
   rest_pose: 0
@@ -13,8 +14,8 @@ object:
   yaw_deg: 90.0
 recording:
   X_PH:
-    xyz: [-0.055, 0.022, 0.14]
-    rpy_deg: [180.0, 0.0, 0.0]
+    xyz: [-0.022, -0.037, 0.225]
+    rpy_deg: [180.0, 0.0, 90.0]
   approach_distance: 0.06
   approach_direction_H: [0.0, 0.0, 1.0]
   preshape: {}
@@ -23,17 +24,17 @@ recording:
 approach:
 - label: h_t
   X_WH:
-    xyz: [0.078, -0.055, 0.2]
-    rpy_deg: [180.0, -0.0, 90.0]
+    xyz: [0.137, -0.022, 0.285]
+    rpy_deg: [180.0, -0.0, 180.0]
   joints: {thumb_j0: 0.0, thumb_j1: 0.15, thumb_j2: 0.15, index_j0: 0.0, index_j1: 0.1, index_j2: 0.0, middle_j0: 0.0,
     middle_j1: 0.1, middle_j2: 0.0, ring_j0: 0.0, ring_j1: 0.1, ring_j2: 0.0, little_j0: 0.0, little_j1: 0.1, little_j2: 0.0}
 - label: h_g
   X_WH:
-    xyz: [0.078, -0.055, 0.14]
-    rpy_deg: [180.0, -0.0, 90.0]
-  joints: {thumb_j0: -0.159427, thumb_j1: 0.315469, thumb_j2: 0.596427, index_j0: -0.261827, index_j1: 0.496973,
-    index_j2: 0.762713, middle_j0: 0.261865, middle_j1: 0.048363, middle_j2: 0.763072, ring_j0: 0.261805, ring_j1: -1.0e-06,
-    ring_j2: 0.923236, little_j0: 1.7e-05, little_j1: 0.499977, little_j2: 0.799641}
+    xyz: [0.137, -0.022, 0.225]
+    rpy_deg: [180.0, -0.0, 180.0]
+  joints: {thumb_j0: -0.000259, thumb_j1: 0.362037, thumb_j2: 0.36288, index_j0: 2.5e-05, index_j1: 0.110244, index_j2: 0.011419,
+    middle_j0: -1.3e-05, middle_j1: 0.116733, middle_j2: 0.017638, ring_j0: -4.5e-05, ring_j1: 0.109386, ring_j2: 0.010394,
+    little_j0: -0.000111, little_j1: 0.113532, little_j2: 0.014541}
   X_WO:
-    xyz: [0.063723, 0.01283, 0.011288]
-    rpy_deg: [1.6281, -53.1619, 126.5378]
+    xyz: [0.099947, 0.000233, 0.000757]
+    rpy_deg: [0.0405, -0.0662, 89.9771]

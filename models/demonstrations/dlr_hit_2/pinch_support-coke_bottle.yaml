@@ -5,7 +5,7 @@ hand: dlr_hit_2
 grasp_type: pinch_support
 source: 'recorded in Drake simulation by grasp-transfer record (fingers touching at h_g: index, middle, thumb)'
 grip_fingers: [thumb, index, middle]
-object_motion: []
+object_motion: [0.0, 0.0795]
 object:
   id: coke_bottle
   rest_pose: 0
@@ -31,9 +31,9 @@ approach:
   X_WH:
     xyz: [0.052, 0.022, 0.29]
     rpy_deg: [180.0, -0.0, 0.0]
-  joints: {thumb_j0: -0.231358, thumb_j1: -0.0, thumb_j2: 0.56025, index_j0: -0.03648, index_j1: 0.068301, index_j2: 0.461859,
-    middle_j0: 0.110185, middle_j1: 0.107718, middle_j2: 0.466965, ring_j0: -1.6e-05, ring_j1: 0.100016, ring_j2: 7.0e-06,
-    little_j0: -1.5e-05, little_j1: 0.100018, little_j2: 7.0e-06}
+  joints: {thumb_j0: 5.0e-06, thumb_j1: 0.19192, thumb_j2: 0.192669, index_j0: -0.00012, index_j1: 0.115072, index_j2: 0.015977,
+    middle_j0: 0.000209, middle_j1: 0.11861, middle_j2: 0.019735, ring_j0: -0.0, ring_j1: 0.1, ring_j2: 0.0, little_j0: -0.0,
+    little_j1: 0.1, little_j2: 0.0}
   X_WO:
-    xyz: [0.133514, -0.004855, 0.010539]
-    rpy_deg: [-4.3727, -11.9118, 1.4233]
+    xyz: [0.100198, 8.5e-05, -8.6e-05]
+    rpy_deg: [0.0808, -0.1258, -0.0058]

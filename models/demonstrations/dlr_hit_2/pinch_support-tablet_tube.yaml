@@ -3,9 +3,9 @@
 name: pinch_support-tablet_tube
 hand: dlr_hit_2
 grasp_type: pinch_support
-source: 'recorded in Drake simulation by grasp-transfer record (fingers touching at h_g: index, middle, thumb)'
+source: 'recorded in Drake simulation by grasp-transfer record (fingers touching at h_g: index, thumb)'
 grip_fingers: [thumb, index, middle]
-object_motion: []
+object_motion: [0.001, 4.2197]
 object:
   id: tablet_tube
   rest_pose: 0
@@ -31,9 +31,9 @@ approach:
   X_WH:
     xyz: [0.073, 0.02, 0.22]
     rpy_deg: [180.0, -0.0, 0.0]
-  joints: {thumb_j0: -0.150286, thumb_j1: 0.506521, thumb_j2: 0.665801, index_j0: -0.02812, index_j1: 0.225395,
-    index_j2: 0.491874, middle_j0: 0.042191, middle_j1: 0.061027, middle_j2: 0.352544, ring_j0: -2.0e-06, ring_j1: 0.100003,
-    ring_j2: 1.0e-06, little_j0: -2.0e-06, little_j1: 0.100003, little_j2: 1.0e-06}
+  joints: {thumb_j0: -0.000788, thumb_j1: 0.522988, thumb_j2: 0.373831, index_j0: -0.000354, index_j1: 0.11649,
+    index_j2: 0.017779, middle_j0: 0.002166, middle_j1: 0.096285, middle_j2: -0.0, ring_j0: -0.0, ring_j1: 0.1,
+    ring_j2: -0.0, little_j0: -0.0, little_j1: 0.1, little_j2: 0.0}
   X_WO:
-    xyz: [0.11529, 0.009167, 0.013706]
-    rpy_deg: [-0.4537, -14.4476, 14.3971]
+    xyz: [0.100293, 0.000614, -0.000243]
+    rpy_deg: [-0.0748, -2.9137, 3.0254]

@@ -3,9 +3,10 @@
 name: power-coke_bottle
 hand: dlr_hit_2
 grasp_type: power
-source: 'recorded in Drake simulation by grasp-transfer record (fingers touching at h_g: index, middle, thumb)'
-grip_fingers: [thumb, index, middle]
-object_motion: []
+source: 'recorded in Drake simulation by grasp-transfer record (fingers stopped by contact at h_g: index, little,
+  middle, ring, thumb)'
+grip_fingers: [thumb, index, middle, ring, little]
+object_motion: [0.0, 0.0876]
 object:
   id: coke_bottle
   rest_pose: 0
@@ -13,7 +14,7 @@ object:
   yaw_deg: 0.0
 recording:
   X_PH:
-    xyz: [-0.16, -0.045, 0.11]
+    xyz: [-0.16, -0.051, 0.11]
     rpy_deg: [90.0, 0.0, 90.0]
   approach_distance: 0.08
   approach_direction_H: [0.0, 0.0, 1.0]
@@ -23,17 +24,17 @@ recording:
 approach:
 - label: h_t
   X_WH:
-    xyz: [0.01, -0.045, 0.11]
+    xyz: [0.01, -0.051, 0.11]
     rpy_deg: [90.0, -0.0, 90.0]
   joints: {thumb_j0: 0.0, thumb_j1: 0.0, thumb_j2: 0.0, index_j0: 0.0, index_j1: 0.1, index_j2: 0.0, middle_j0: 0.0,
     middle_j1: 0.1, middle_j2: 0.0, ring_j0: 0.0, ring_j1: 0.1, ring_j2: 0.0, little_j0: 0.0, little_j1: 0.1, little_j2: 0.0}
 - label: h_g
   X_WH:
-    xyz: [0.09, -0.045, 0.11]
+    xyz: [0.09, -0.051, 0.11]
     rpy_deg: [90.0, -0.0, 90.0]
-  joints: {thumb_j0: 0.261804, thumb_j1: -1.0e-05, thumb_j2: 0.248489, index_j0: 0.261801, index_j1: 0.275321, index_j2: 0.618317,
-    middle_j0: 0.216924, middle_j1: 0.485265, middle_j2: 0.652269, ring_j0: 0.090587, ring_j1: 0.520332, ring_j2: 0.798172,
-    little_j0: 1.0e-06, little_j1: 0.600116, little_j2: 0.799712}
+  joints: {thumb_j0: -0.000149, thumb_j1: 0.116736, thumb_j2: 0.120735, index_j0: 2.4e-05, index_j1: 0.215965, index_j2: 0.119768,
+    middle_j0: -2.4e-05, middle_j1: 0.262766, middle_j2: 0.170684, ring_j0: -3.9e-05, ring_j1: 0.221271, ring_j2: 0.12679,
+    little_j0: -1.7e-05, little_j1: 0.119514, little_j2: 0.023206}
   X_WO:
-    xyz: [0.177227, 0.104333, 0.061727]
-    rpy_deg: [51.9728, -11.7755, 55.017]
+    xyz: [0.249933, -0.000212, -0.000152]
+    rpy_deg: [0.0322, -0.0759, -0.0545]

@@ -3,9 +3,10 @@
 name: power-dumpling_box
 hand: dlr_hit_2
 grasp_type: power
-source: 'recorded in Drake simulation by grasp-transfer record (fingers touching at h_g: index, middle, thumb)'
-grip_fingers: [thumb, index, middle]
-object_motion: []
+source: 'recorded in Drake simulation by grasp-transfer record (fingers touching at h_g: index, little, middle,
+  ring, thumb)'
+grip_fingers: [thumb, index, middle, ring, little]
+object_motion: [0.0004, 0.0092]
 object:
   id: dumpling_box
   rest_pose: 2
@@ -31,9 +32,9 @@ approach:
   X_WH:
     xyz: [0.1, -0.045, 0.23]
     rpy_deg: [180.0, -0.0, 90.0]
-  joints: {thumb_j0: 0.261801, thumb_j1: 0.043058, thumb_j2: 0.528135, index_j0: 0.095496, index_j1: 0.298414, index_j2: 0.630351,
-    middle_j0: 0.217911, middle_j1: 0.491341, middle_j2: 0.635897, ring_j0: 0.021801, ring_j1: 0.652711, ring_j2: 0.803755,
-    little_j0: -4.4e-05, little_j1: 0.600241, little_j2: 0.799767}
+  joints: {thumb_j0: -0.000116, thumb_j1: 0.135232, thumb_j2: 0.142271, index_j0: 0.000105, index_j1: 0.128812,
+    index_j2: 0.029967, middle_j0: 6.1e-05, middle_j1: 0.136044, middle_j2: 0.037044, ring_j0: 6.0e-06, ring_j1: 0.128566,
+    ring_j2: 0.029505, little_j0: -3.2e-05, little_j1: 0.106159, little_j2: 0.007205}
   X_WO:
-    xyz: [0.090269, 0.080103, 0.06277]
-    rpy_deg: [-94.7922, 7.9078, -77.0079]
+    xyz: [0.099952, -0.025018, 0.050334]
+    rpy_deg: [-89.9866, 0.0005, 0.0532]

@@ -3,9 +3,9 @@
 name: rim-water_glass
 hand: dlr_hit_2
 grasp_type: rim
-source: 'recorded in Drake simulation by grasp-transfer record (fingers touching at h_g: thumb)'
+source: 'recorded in Drake simulation by grasp-transfer record (fingers touching at h_g: index, thumb)'
 grip_fingers: [thumb, index]
-object_motion: [0.0001, 0.0928]
+object_motion: [0.0001, 0.0024]
 object:
   id: water_glass
   rest_pose: 0
@@ -33,9 +33,9 @@ approach:
   X_WH:
     xyz: [-0.003, 0.04, 0.245]
     rpy_deg: [180.0, -0.0, 0.0]
-  joints: {thumb_j0: 0.001002, thumb_j1: 0.101416, thumb_j2: 0.121603, index_j0: -0.0, index_j1: 0.488124, index_j2: 0.813781,
-    middle_j0: -0.0, middle_j1: 0.697511, middle_j2: 1.017243, ring_j0: -0.0, ring_j1: 0.697511, ring_j2: 1.017243,
-    little_j0: -0.0, little_j1: 0.697511, little_j2: 1.017243}
+  joints: {thumb_j0: 0.000211, thumb_j1: 0.097238, thumb_j2: 0.104489, index_j0: 2.8e-05, index_j1: 0.493154, index_j2: 0.815449,
+    middle_j0: -0.0, middle_j1: 0.686692, middle_j2: 1.006424, ring_j0: -0.0, ring_j1: 0.686692, ring_j2: 1.006424,
+    little_j0: -0.0, little_j1: 0.686692, little_j2: 1.006424}
   X_WO:
-    xyz: [0.099986, -9.2e-05, 0.000176]
-    rpy_deg: [-0.0021, -0.0485, -0.0861]
+    xyz: [0.100106, -9.1e-05, 0.000277]
+    rpy_deg: [-0.0008, -0.0545, 0.0038]

@@ -3,10 +3,9 @@
 name: top-mug_1
 hand: dlr_hit_2
 grasp_type: top
-source: 'recorded in Drake simulation by grasp-transfer record (fingers touching at h_g: index, little, middle,
-  ring, thumb)'
-grip_fingers: [thumb, index, middle, ring, little]
-object_motion: []
+source: 'recorded in Drake simulation by grasp-transfer record (fingers touching at h_g: index, middle, ring, thumb)'
+grip_fingers: [thumb, index, middle, ring]
+object_motion: [0.0002, 0.2745]
 object:
   id: mug_1
   rest_pose: 0
@@ -32,9 +31,9 @@ approach:
   X_WH:
     xyz: [0.154, -0.0415, 0.235]
     rpy_deg: [180.0, -0.0, 180.0]
-  joints: {thumb_j0: -0.158436, thumb_j1: -2.4e-05, thumb_j2: 0.371148, index_j0: 0.147144, index_j1: -2.0e-06,
-    index_j2: 0.403257, middle_j0: 0.222294, middle_j1: -1.0e-06, middle_j2: 0.401705, ring_j0: 0.21536, ring_j1: 0.094291,
-    ring_j2: 0.492719, little_j0: 0.105681, little_j1: 0.322481, little_j2: 0.68248}
+  joints: {thumb_j0: -0.011112, thumb_j1: -2.0e-06, thumb_j2: 0.009081, index_j0: -0.000319, index_j1: 0.104941,
+    index_j2: 0.007032, middle_j0: 0.000106, middle_j1: 0.106377, middle_j2: 0.007943, ring_j0: 0.000271, ring_j1: 0.193721,
+    ring_j2: 0.095039, little_j0: -0.0, little_j1: 0.406691, little_j2: 0.306424}
   X_WO:
-    xyz: [0.09192, -0.039253, 0.006366]
-    rpy_deg: [0.7997, 5.0974, 84.258]
+    xyz: [0.099622, -0.020669, -0.000665]
+    rpy_deg: [0.1004, 0.2916, 89.9977]

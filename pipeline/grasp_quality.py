@@ -1,0 +1,230 @@
+"""Whether a planned grasp can hold, judged from what the planner perceived: the contacts its
+fingers would make closing on the object's surface, and the disturbance those contacts can resist.
+
+The densities of Eq. 19 say how much a grasp looks like the demonstration, not whether it holds: a
+tea cup's thumb can match the glass's rim grasp at the cup's bottom. So the planner predicts, for
+each candidate, where the hand's closing controller (pipeline.closing) would stop each finger: it
+moves the finger along its closing path (through its planned joints, then along its flexion
+direction) until the finger's probe spheres reach the perceived surface (the voxelised signed
+distance of the cloud the optimiser uses). Each contact pushes along the surface's inward normal
+with a bounded force (the finger's grip torque over its lever; the palm, pushed by the arm, a fixed
+bound), with friction cones of half the nominal friction, as the grasp-synthesis benchmarks judge
+grasps. The grasp's capacity along a direction is the largest force those contacts can balance (a
+linear programme over the cones' edges); it holds when it resists gravity plus the disturbance
+test's push in each of +-x, +-y, +-z. Forces only: a finger touches along a patch, whose moments a
+handful of predicted points does not resolve (measured: a rim pinch of a tea cup that holds in
+physics has no capacity at all when the torque about the object's centre must balance too).
+"""
+
+import dataclasses
+
+import numpy as np
+from scipy.optimize import linprog
+from scipy.spatial import cKDTree
+
+DIRECTIONS = np.array([[1.0, 0, 0], [-1.0, 0, 0], [0, 1.0, 0], [0, -1.0, 0], [0, 0, 1.0], [0, 0, -1.0]])
+
+
+@dataclasses.dataclass
+class HoldConfig:
+    # Rank the candidates the refinement walks down by whether they can hold (those that can first,
+    # each group by its score); off: by score alone.
+    enabled: bool = True
+    # Cluster representatives assessed, best scored first (the rest follow in score order).
+    candidates: int = 30
+    # The planner's nominal friction of the object; the wrench space uses half of it.
+    friction: float = 0.6
+    # Nominal density (kg/m^3) that gives the object a mass from the volume the planner perceived.
+    density: float = 600.0
+    # The push the grasp must resist beyond gravity, m/s^2 times the nominal mass, along +-x, +-y,
+    # +-z: the disturbance test's (pipeline.judge).
+    disturbance_accel: float = 10.0
+    # Step (rad) along a finger's closing path when predicting where contact stops it.
+    step: float = 0.02
+    # The palm counts as a contact within this distance (m) of the surface at the grasp, pressing
+    # with at most palm_force (N).
+    palm_reach: float = 0.003
+    palm_force: float = 20.0
+    # A finger's least lever (m) from its first joint to a contact, for its force bound.
+    min_lever: float = 0.02
+    # A finger touches along a patch: every probe within this distance (m) of the surface where it
+    # first touches is a contact point of that finger (their forces share its bound).
+    patch: float = 0.002
+    # Contact points of one patch closer than this (m) count once.
+    patch_spacing: float = 0.004
+    # Edges of each linearised friction cone.
+    cone_edges: int = 8
+
+
+@dataclasses.dataclass
+class Holdability:
+    """Per candidate (n of them): the predicted contacts, which closing fingers reached the surface,
+    the force (N) the contacts can resist at the object's centre along each of DIRECTIONS (n, 6), the
+    force needed there (N), and whether it holds."""
+
+    contacts: list  # per candidate: [(finger or "palm", p_W (k, 3), n_W (k, 3) outward normals, bound N)]
+    reached: list  # per candidate: names of the closing fingers that reach the surface
+    capacity: np.ndarray  # (n, 6)
+    needed: float
+    holds: np.ndarray  # (n,) bool
+
+    @property
+    def margin(self) -> np.ndarray:
+        """(n,) the weakest direction's capacity over the force needed."""
+        return self.capacity.min(axis=1) / self.needed
+
+
+def signed_distance(scorer, p: np.ndarray) -> np.ndarray:
+    """Trilinear signed distance (m, positive outside) of the scorer's voxel field at points p (..., 3);
+    +inf outside the field. The vectorised twin of pipeline._compiled._sdf_at."""
+    shape = p.shape[:-1]
+    p = p.reshape(-1, 3)
+    f = (p - scorer.s_origin) / scorer.s_h
+    i = np.floor(f).astype(np.int64)
+    dims = scorer.s_dims
+    inside = np.all((i >= 0) & (i < dims - 1), axis=1)
+    out = np.full(len(p), np.inf)
+    if inside.any():
+        i, t = i[inside], f[inside] - i[inside]
+        ny, nz = dims[1], dims[2]
+        v = scorer.s_val
+        base = (i[:, 0] * ny + i[:, 1]) * nz + i[:, 2]
+        acc = np.zeros(len(base))
+        for dx in (0, 1):
+            wx = t[:, 0] if dx else 1 - t[:, 0]
+            for dy in (0, 1):
+                wy = t[:, 1] if dy else 1 - t[:, 1]
+                for dz in (0, 1):
+                    wz = t[:, 2] if dz else 1 - t[:, 2]
+                    acc += wx * wy * wz * v[base + dx * ny * nz + dy * nz + dz]
+        out[inside] = acc
+    return out.reshape(shape)
+
+
+def perceived_mass(scorer, density: float) -> float:
+    """The object's nominal mass (kg): the volume inside its perceived surface times `density`."""
+    return float((scorer.s_val < 0).sum() * scorer.s_h**3 * density)
+
+
+def _cone_forces(n_out, mu, edges):
+    """(3, k * edges) the edges of the friction cones of contacts pushing along -n_out (k, 3) with
+    friction mu, each edge of unit normal component."""
+    cols = []
+    for ni in n_out:
+        normal = -ni / np.linalg.norm(ni)
+        a = np.array([1.0, 0, 0]) if abs(normal[0]) < 0.9 else np.array([0, 1.0, 0])
+        t1 = np.cross(normal, a)
+        t1 /= np.linalg.norm(t1)
+        t2 = np.cross(normal, t1)
+        for k in range(edges):
+            th = 2 * np.pi * k / edges
+            cols.append(normal + mu * (np.cos(th) * t1 + np.sin(th) * t2))
+    return np.array(cols).T
+
+
+def capacity(contacts, mu, edges=8) -> np.ndarray:
+    """(6,) the largest force (N) along each of DIRECTIONS that the contact patches [(name, p (k, 3),
+    n (k, 3) outward normals, bound)] can balance, each patch pressing with at most its bound (N) of
+    normal force in all, friction mu."""
+    if len(contacts) < 1:
+        return np.zeros(len(DIRECTIONS))
+    G = _cone_forces(np.concatenate([c[2] for c in contacts]), mu, edges)  # (3, m)
+    m = G.shape[1]
+    # Each patch's normal force (the sum of its points' edge multipliers) is bounded.
+    A_ub = np.zeros((len(contacts), m + 1))
+    start = 0
+    for i, c in enumerate(contacts):
+        k = len(c[2]) * edges
+        A_ub[i, start : start + k] = 1.0
+        start += k
+    bounds = np.array([c[3] for c in contacts])
+    out = np.zeros(len(DIRECTIONS))
+    cost = np.zeros(m + 1)
+    cost[-1] = -1.0
+    for k, d in enumerate(DIRECTIONS):
+        # Maximise s such that G lambda + s d = 0: the contacts balance a force s d on the object.
+        A_eq = np.hstack([G, d[:, None]])
+        res = linprog(
+            cost, A_ub=A_ub, b_ub=bounds, A_eq=A_eq, b_eq=np.zeros(3), bounds=[(0, None)] * (m + 1), method="highs"
+        )
+        out[k] = -res.fun if res.status == 0 else 0.0
+    return out
+
+
+def _patch(tree, p_WO, n_WO, points, spacing):
+    """The cloud points (k, 3) and normals nearest to probe points (m, 3), one per `spacing` cell."""
+    _, k = tree.query(points)
+    k = np.unique(k)
+    cell = np.floor(p_WO[k] / spacing).astype(np.int64)
+    _, first = np.unique(cell, axis=0, return_index=True)
+    k = k[np.sort(first)]
+    return p_WO[k], n_WO[k]
+
+
+def assess(problem, X_WH: np.ndarray, q: np.ndarray, fingers: list[str], config: HoldConfig) -> Holdability:
+    """Returns the Holdability of candidates X_WH (n, 4, 4), q (n, D) of an optimisation problem
+    (pipeline.optimise.Problem: its kinematics, probes and the perceived surface): the closing
+    fingers `fingers` close from q along their flexion directions until they reach the surface."""
+    kin, scorer = problem.kin, problem.scorer
+    hand = kin.hand
+    n = len(q)
+    tree = cKDTree(problem.p_WO)
+    mass = perceived_mass(scorer, config.density)
+    needed = mass * (9.81 + config.disturbance_accel)
+    mu = 0.5 * config.friction
+    closing = hand.closing
+    link_index = {name: i for i, name in enumerate(hand.links)}
+    # Probes per link (link frame) and which finger each link belongs to.
+    probes = problem.probes
+    finger_links = {f.name: [link_index[name] for name in f.links] for f in hand.fingers}
+    steps = np.arange(0.0, closing.max_travel + 1e-9, config.step)
+    contacts = [[] for _ in range(n)]
+    reached = [[] for _ in range(n)]
+
+    for finger in fingers:
+        if finger not in closing.fingers:
+            continue
+        d = hand.flexion_vector(finger)
+        links = [li for li in finger_links[finger] if len(probes.centres[li])]
+        if not links:
+            continue
+        # (n, S, D): each candidate's configurations along this finger's closing path.
+        path = kin.clamp(q[:, None, :] + steps[None, :, None] * d)
+        X = kin.links(np.repeat(X_WH, len(steps), axis=0), path.reshape(-1, q.shape[1]))
+        X = X.reshape(n, len(steps), len(hand.links), 4, 4)
+        pts, gaps = [], []
+        for li in links:
+            R, t = X[:, :, li, :3, :3], X[:, :, li, :3, 3]
+            pl = np.einsum("nsij,kj->nski", R, probes.centres[li]) + t[:, :, None, :]  # (n, S, k, 3)
+            pts.append(pl)
+            gaps.append(signed_distance(scorer, pl) - probes.radii[li])
+        pts, gaps = np.concatenate(pts, axis=2), np.concatenate(gaps, axis=2)  # (n, S, K, 3), (n, S, K)
+        touch = gaps.min(axis=2) <= 0.0
+        root = X[:, 0, links[0], :3, 3]
+        for i in np.nonzero(touch.any(axis=1))[0]:
+            s_i = int(np.argmax(touch[i]))
+            near = gaps[i, s_i] <= config.patch
+            p_c, n_c = _patch(tree, problem.p_WO, problem.n_WO, pts[i, s_i][near], config.patch_spacing)
+            lever = max(config.min_lever, float(np.linalg.norm(p_c.mean(axis=0) - root[i])))
+            contacts[i].append((finger, p_c, n_c, closing.fingers[finger].grip_torque / lever))
+            reached[i].append(finger)
+    # The palm, where it lies against the surface at the grasp.
+    palm = link_index.get(hand.base_link)
+    if palm is not None and len(probes.centres[palm]):
+        X = kin.links(X_WH, q)[:, palm]
+        pts = np.einsum("nij,kj->nki", X[:, :3, :3], probes.centres[palm]) + X[:, None, :3, 3]
+        g = signed_distance(scorer, pts) - probes.radii[palm]
+        for i in np.nonzero(g.min(axis=1) <= config.palm_reach)[0]:
+            p_c, n_c = _patch(tree, problem.p_WO, problem.n_WO, pts[i][g[i] <= config.palm_reach], config.patch_spacing)
+            contacts[i].append(("palm", p_c, n_c, config.palm_force))
+    cap = np.array([capacity(c, mu, config.cone_edges) for c in contacts]).reshape(n, len(DIRECTIONS))
+    holds = cap.min(axis=1) >= needed
+    return Holdability(contacts, reached, cap, needed, holds)
+
+
+def rank(scores: np.ndarray, holdability: Holdability, reach_needed: int) -> np.ndarray:
+    """Indices of the assessed candidates, those that hold (and whose closing fingers reach the
+    surface, at least reach_needed of them) first, each group best score first."""
+    ok = holdability.holds & np.array([len(r) >= reach_needed for r in holdability.reached])
+    order = np.argsort(-scores, kind="stable")
+    return np.r_[order[ok[order]], order[~ok[order]]]

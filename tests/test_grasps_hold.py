@@ -1,0 +1,222 @@
+"""Grasps that hold: the closing controller, one collision model for planning and physics, the table in
+the plan, the holdability of a candidate, and a judge the planner cannot tune to."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from pipeline.errors import UserError
+from pipeline.judge import EvaluationConfig, draw_physics, failure_mode
+from pipeline.scenario import load_scenario
+
+
+def test_hand_descriptions_close_every_finger_along_a_unit_flexion_direction():
+    from pipeline.hand import available, load_hand
+
+    for hand_id in available("hands"):
+        hand = load_hand(hand_id)
+        assert set(hand.closing.fingers) == {f.name for f in hand.fingers}, hand_id
+        for finger, fc in hand.closing.fingers.items():
+            d = hand.flexion_vector(finger)
+            assert np.linalg.norm(d) == pytest.approx(1.0) and (d >= 0).all()
+            assert 0 < fc.grip_torque, (hand_id, finger)
+        # The touch torque sits above what moving a finger freely takes and below the grip.
+        assert 0 < hand.closing.touch_torque < min(fc.grip_torque for fc in hand.closing.fingers.values())
+
+
+def test_a_closing_section_naming_an_unknown_finger_or_joint_is_an_error(tmp_path):
+    from pipeline.hand import load_hand
+    from pipeline.paths import models_dir
+
+    text = (models_dir() / "hands" / "dlr_hit_2.yaml").read_text()
+    for edit, needle in (
+        (text.replace("    little: {flexion", "    pinky: {flexion"), "unknown finger"),
+        (text.replace("{index_j1: 1.0, index_j2: 1.0}", "{index_j1: 1.0, index_j9: 1.0}"), "unknown actuated"),
+    ):
+        path = tmp_path / "hand.yaml"
+        path.write_text(edit)
+        with pytest.raises(UserError, match=needle):
+            load_hand(str(path))
+
+
+def test_failure_modes_name_what_happened():
+    j = EvaluationConfig()
+    assert failure_mode(j, 0.25, 0.25, 3, 3, 0.0) is None
+    assert failure_mode(j, 0.0, 0.0, 0, 1, 0.001) == "closed on nothing"
+    assert failure_mode(j, 0.0, 0.0, 0, 0, 0.05) == "pushed away"
+    assert failure_mode(j, 0.02, 0.03, 1, 3, 0.0) == "slipped in lift"
+    assert failure_mode(j, 0.01, 0.24, 0, 3, 0.0) == "dropped in hold"
+    # Lifted high enough but held by one finger only: not a success.
+    assert failure_mode(j, 0.25, 0.25, 1, 2, 0.0) is not None
+
+
+def test_the_judge_draws_its_physics_from_the_stated_ranges():
+    j = EvaluationConfig()
+    draws = [draw_physics(j, np.random.default_rng(s)) for s in range(200)]
+    mu = np.array([d.object_friction for d in draws])
+    m = np.array([d.mass_scale for d in draws])
+    assert 0.5 <= mu.min() and mu.max() <= 1.0 and mu.std() > 0.1
+    assert 0.8 <= m.min() and m.max() <= 1.25
+    # The protocol's default localisation error.
+    assert (j.pose_noise_mm, j.pose_noise_deg) == (2.0, 2.0)
+
+
+def test_capacity_of_a_pinch_is_its_grip_across_and_friction_along():
+    from pipeline.grasp_quality import capacity
+
+    # Two fingers pinch across x with at most 10 N each, friction 0.3.
+    c = [
+        ("a", np.array([[0.01, 0, 0]]), np.array([[1.0, 0, 0]]), 10.0),
+        ("b", np.array([[-0.01, 0, 0]]), np.array([[-1.0, 0, 0]]), 10.0),
+    ]
+    cap = capacity(c, 0.3)
+    assert cap[:2] == pytest.approx([10.0, 10.0], abs=1e-6)  # along the pinch: one finger's bound
+    # Across it: friction of both, up to the cone's linearisation (8 edges: cos(22.5 deg)).
+    assert cap[2:] == pytest.approx([6.0] * 4, rel=0.08)
+    # One finger alone (pushing along -x) balances an external push along +x, and nothing else.
+    alone = capacity(c[:1], 0.3)
+    assert alone[0] == pytest.approx(10.0) and alone[1:] == pytest.approx([0.0] * 5, abs=1e-9)
+
+
+def test_same_collision_pairs_in_refinement_and_physics():
+    """Whatever robot pairs the simulation collides, the refinement's collision queries check, the
+    arm against its own hand included."""
+    from pipeline.objects import cylinder_sdf
+    from pipeline.refine import Workcell
+    from pipeline.scene import build_station
+
+    scenario = load_scenario()
+    sdf = cylinder_sdf("c", 0.03, 0.1, 0.2)
+    X_WO = np.eye(4)
+    X_WO[:3, 3] = [0.1, 0.0, 0.05]
+    from pydrake.math import RigidTransform
+
+    station = build_station(scenario, objects={"object": (sdf, RigidTransform(X_WO))})
+    diagram = station.builder.Build()
+    context = station.plant.GetMyContextFromRoot(diagram.CreateDefaultContext())
+    inspector = station.plant.get_geometry_query_input_port().Eval(context).inspector()
+
+    def robot_pairs(plant, inspector, instances):
+        names = set()
+        for a, b in inspector.GetCollisionCandidates():
+            ba, bb = (plant.GetBodyFromFrameId(inspector.GetFrameId(g)) for g in (a, b))
+            if ba.model_instance() in instances and bb.model_instance() in instances:
+                names.add(tuple(sorted((ba.name(), bb.name()))))
+        return names
+
+    physics = robot_pairs(station.plant, inspector, {station.arm_model, station.hand_model})
+    workcell = Workcell(scenario, sdf, X_WO)
+    context = workcell.plant.GetMyContextFromRoot(workcell.contexts["check"])
+    inspector = workcell.plant.get_geometry_query_input_port().Eval(context).inspector()
+    checked = robot_pairs(workcell.plant, inspector, {workcell.station.arm_model, workcell.station.hand_model})
+    assert physics == checked
+    assert any("kuka_lwr4_link5" in p and "palm" in p for p in checked)
+
+
+@pytest.mark.slow
+def test_the_arm_is_solved_clear_of_its_hand():
+    """The scripted grasp's wrist pose: inverse kinematics for reachability alone folds the LWR's
+    link 5 into the palm (physics then pushes the hand off its plan with kilonewtons); the
+    refinement's solve keeps the arm clear of its hand, or refuses the pose."""
+    from pydrake.math import RigidTransform
+
+    from pipeline.hand import load_hand
+    from pipeline.objects import cylinder_sdf
+    from pipeline.refine import Workcell
+    from pipeline.scene import pose_to_transform
+
+    scenario = load_scenario()
+    cfg = scenario.scripted_grasp
+    X_WO = RigidTransform([*cfg.object_xy, cfg.object_height / 2]).GetAsMatrix4()
+    workcell = Workcell(scenario, cylinder_sdf("c", cfg.object_radius, cfg.object_height, cfg.object_mass), X_WO)
+    q_hand = load_hand("dlr_hit_2").preshape_vector()
+    X = pose_to_transform(cfg.X_WH).GetAsMatrix4()
+    home = np.asarray(workcell.station.arm.home, float)
+    reach = workcell.solve_ik(X, q_hand, home, None)
+    assert workcell.arm_violation(reach, q_hand, 0.003) == "collision (arm-hand)"
+    q, why = workcell.solve_arm_clear(X, q_hand, home, 0.003, restarts=6)
+    assert q is not None, why
+    assert workcell.arm_violation(q, q_hand, 0.003) is None
+
+
+@pytest.fixture(scope="module")
+def glass_plan():
+    from pipeline.demonstration import load_demonstration
+    from pipeline.learn import learn
+    from pipeline.objects import load_object, object_cloud
+    from pipeline.plan import object_pose, plan
+
+    scenario = load_scenario()
+    demo = load_demonstration("rim-water_glass")
+    learned = learn(demo, scenario)
+    model = load_object("tea_cup_1")
+    X_WO = object_pose(model, scenario.planning)
+    rng = np.random.default_rng(0)
+    p, n = object_cloud(model, X_WO, rng)
+    return scenario, learned, plan(learned, p, n, scenario, rng)
+
+
+@pytest.mark.slow
+def test_no_returned_candidate_has_a_link_below_the_table(glass_plan):
+    """Closed, or opened to the pre-shape it arrives with, no candidate the planner returns reaches
+    below the table top: the optimiser's bound, checked here with Drake's kinematics of the links'
+    probe spheres."""
+    from pipeline.plan import hand_setup
+
+    scenario, learned, result = glass_plan
+    kin, probes = hand_setup(learned.hand_id)
+    opening = learned.hand_model.h_t_ - learned.hand_model.h_g_
+    q_arrive = kin.clamp(result.q + result.openings[:, None] * opening)
+    for q in (result.q, q_arrive):
+        X_WL = kin.links(result.X_WH, q)
+        lowest = np.inf
+        for i, (c, r) in enumerate(zip(probes.centres, probes.radii, strict=True)):
+            if len(c):
+                z = np.einsum("nj,kj->nk", X_WL[:, i, 2, :3], c) + X_WL[:, i, 2, 3][:, None] - r
+                lowest = min(lowest, float(z.min()))
+        assert lowest >= -1e-9, lowest
+    assert set(np.unique(result.openings)) <= set(scenario.planning.optimise.arrival_openings)
+
+
+@pytest.mark.slow
+def test_holdability_ranks_the_clusters_that_hold_first(glass_plan):
+    _, _, result = glass_plan
+    h = result.holdability
+    assert h is not None and len(h.holds) >= 5
+    ok = h.holds & np.array([len(r) >= 2 for r in h.reached])
+    # Those that hold come first: once one does not, none after it does.
+    if ok.any() and not ok.all():
+        assert not ok[np.argmin(ok) :].any()
+    assert ok[0], (h.margin[:5], h.reached[:5])
+
+
+@pytest.mark.slow
+def test_recording_refuses_an_object_that_moves_while_the_hand_closes():
+    """Closing fast and hard with the fingers set 1 cm too far in shoves the glass: refused with the
+    figure, so that no contact model is learned from a pushed object."""
+    from pipeline.demonstration import load_demonstration, record
+
+    scenario = load_scenario()
+    demo = load_demonstration("pinch-coke_bottle")
+    rec = demo.recording
+    xyz = list(rec.X_PH.xyz)
+    xyz[0] += 0.012
+    pushed = dataclasses.replace(demo, recording=dataclasses.replace(rec, X_PH=dataclasses.replace(rec.X_PH, xyz=xyz)))
+    with pytest.raises(UserError, match=r"the object moved \d+\.\d mm and \d+\.\d degrees"):
+        record(pushed, scenario)
+
+
+@pytest.mark.slow
+def test_training_trials_rest_the_object_as_the_demonstration_did():
+    from pipeline.demonstration import load_demonstration
+    from pipeline.evaluate import _placement, rest_poses_of
+    from pipeline.objects import load_object
+
+    demo = load_demonstration("power-dumpling_box")
+    model = load_object("dumpling_box")
+    assert len(model.rest_poses) > 1
+    for seed in range(4):
+        assert _placement(model, seed, rest_poses_of(model, demo, "training"))[0] == demo.object.rest_pose
+        other = _placement(model, seed, rest_poses_of(model, demo, "training, other poses"))[0]
+        assert other != demo.object.rest_pose
