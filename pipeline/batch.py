@@ -42,6 +42,13 @@ COLUMNS = (
     ("yaw_deg", "float64"),
     ("fingers", "string"),
     ("partial", "bool_"),
+    # The judge's physics of the trial, the verification's time and verdict, and the disturbance
+    # pushes (of 6) the lifted object survived.
+    ("object_friction", "float64"),
+    ("mass_scale", "float64"),
+    ("verify_s", "float64"),
+    ("verified", "bool_"),
+    ("disturbances_survived", "int64"),
     ("worker_pid", "int64"),
     ("worker_node", "string"),
     # The worker process's peak resident memory so far, MiB (getrusage's ru_maxrss).
@@ -185,6 +192,11 @@ def run_object(scenario_yaml: str, learned, demo, object_id: str, seed: int, par
             rest_pose=int(t.rest_pose),
             yaw_deg=float(t.yaw_deg),
             fingers=",".join(t.fingers),
+            object_friction=float(t.object_friction),
+            mass_scale=float(t.mass_scale),
+            verify_s=float(t.verify_s),
+            verified=t.verified,
+            disturbances_survived=t.disturbances_survived,
         )
     except Exception as e:  # noqa: BLE001 - a batch records every failure of an object and goes on
         row.update(success=False, failure_mode="error", error=_one_line(e))

@@ -27,7 +27,19 @@ def _scenario(args):
     scenario = load_scenario(args.scenario, args.scenario_text)
     if getattr(args, "hand", None):
         scenario.hand = args.hand
+    if getattr(args, "verify", None) is not None:
+        if args.verify < 0:
+            raise UserError(f"--verify takes the number of candidates to simulate first (0: none), not {args.verify}")
+        scenario.planning.verify.candidates = args.verify
     return scenario
+
+
+def _add_verify_arg(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--verify", type=int, metavar="K",
+        help="simulate the K best feasible candidates on the object as perceived and execute the first that holds "
+        "(default: the scenario's, 3; 0: execute the best feasible candidate as it is)",
+    )  # fmt: skip
 
 
 def cmd_hands(args) -> int:
@@ -391,10 +403,12 @@ def cmd_demo(args) -> int:
             "learn, transfer to a novel object, refine, simulate: "
             + "; ".join(f"{d} -> {', '.join(o)}" for d, o in DEMO_PAIRS)
         )
+    if args.seed < 0:
+        raise UserError(f"--seed must not be negative, not {args.seed}")
     t0 = time.perf_counter()
     trials = run_trials(
         scenario, DEMO_PAIRS, seeds=1, methods=("transfer", "baseline"), out=None if args.no_html else out,
-        progress=_print_progress(args.quiet),
+        progress=_print_progress(args.quiet), first_seed=args.seed,
     )  # fmt: skip
     _write_trials(out / "demo.json", trials)
     if not args.quiet:
@@ -546,6 +560,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("demo", help="the main job: learn, transfer to novel objects, refine, simulate, summarise")
     _add_scenario_args(p)
     p.add_argument("--out", default="results", help="folder for demo.json and the Meshcat replays")
+    p.add_argument("--seed", type=int, default=0, help="the trials' seed (resting pose, turn, physics, planner)")
+    _add_verify_arg(p)
     p.add_argument("--no-html", action="store_true", help="do not record Meshcat replays")
     p.add_argument("--quiet", action="store_true", help="print nothing but errors")
     p.set_defaults(func=cmd_demo)
@@ -576,6 +592,7 @@ def build_parser() -> argparse.ArgumentParser:
     )  # fmt: skip
     p.add_argument("--partial", action="store_true", help="the planner sees two simulated depth views, not the mesh")
     p.add_argument("--train-partial", action="store_true", help="learn from two depth views too (implies --partial)")
+    _add_verify_arg(p)
     p.add_argument("--json", metavar="FILE", help="write every trial and the summary")
     p.add_argument("--quiet", action="store_true", help="no line per trial")
     p.set_defaults(func=cmd_evaluate)
@@ -590,6 +607,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--workers", type=int, help="CPUs of the local Ray, one task each (default: all)")
     p.add_argument("--partial", action="store_true", help="the planner sees two simulated depth views, not the mesh")
     p.add_argument("--retry-errors", action="store_true", help="rerun the objects whose result is an error")
+    _add_verify_arg(p)
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=cmd_batch)

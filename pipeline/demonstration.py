@@ -255,6 +255,7 @@ def record(demo: Demonstration, scenario, meshcat=None):
     X_WH_pre = X_WH.copy()
     X_WH_pre[:3, 3] -= rec.approach_distance * (X_WH[:3, :3] @ direction)
     q_open = _vector(hand, rec.preshape, hand.preshape_vector())
+    _check_preshape_clear(demo, scenario, model, X_WO, X_WH, q_open)
     motion = GraspMotion(
         X_WH_pre=X_WH_pre, X_WH=X_WH, q_open=q_open, fingers=list(rec.grip_fingers), closing_speed=rec.closing_speed
     )
@@ -308,6 +309,28 @@ def record(demo: Demonstration, scenario, meshcat=None):
         f"(fingers stopped by contact at h_g: {', '.join(sorted(stopped))})",
     )
     return recorded, execution
+
+
+# How deep (m) the open hand may start in the object or the table at the grasp: a pre-shape that
+# starts inside either pushes it before any finger closes.
+MAX_PRESHAPE_PENETRATION = 0.001
+
+
+def _check_preshape_clear(demo, scenario, model, X_WO, X_WH, q_open) -> None:
+    """Raises UserError when the hand in its pre-shape at the grasp wrist pose lies in the object or the
+    table by more than MAX_PRESHAPE_PENETRATION."""
+    from pipeline.refine import Workcell
+
+    workcell = Workcell(scenario, str(model.sdf_path), X_WO)
+    q_arm = workcell.solve_ik(X_WH, q_open, np.asarray(workcell.station.arm.home, float), None, restarts=6)
+    if q_arm is None:
+        raise UserError(f"demonstration {demo.name}: the grasp wrist pose is out of the arm's reach")
+    for (a, b), d in workcell.distances(q_arm, q_open).items():
+        if a == "hand" and b in ("object", "table") and d < -MAX_PRESHAPE_PENETRATION:
+            raise UserError(
+                f"demonstration {demo.name}: the open hand lies {1000 * -d:.1f} mm inside the {b} at the grasp "
+                f"(at most {1000 * MAX_PRESHAPE_PENETRATION:.0f} mm): open the pre-shape or move the wrist"
+            )
 
 
 def _pose_change(X_a: np.ndarray, X_b: np.ndarray) -> tuple[float, float]:

@@ -120,6 +120,10 @@ class Trial:
     # predicted to reach the surface; None when not assessed.
     hold_margin: float | None = None
     predicted_fingers: list | None = None
+    # Verification (pipeline.verify): seconds, and whether the executed candidate held on the
+    # perceived object (None: not verified).
+    verify_s: float = 0.0
+    verified: bool | None = None
 
     def as_dict(self) -> dict:
         d = dataclasses.asdict(self)
@@ -267,7 +271,24 @@ def run_trial_detailed(
         workcell = Workcell(scenario, cloud_obstacle_sdf(p), None)
     else:
         workcell = Workcell(scenario, str(model.sdf_path), X_seen)
-    refined = refine(workcell, candidates, demo, kin, scenario.refine, scenario.motion, rng)
+    verify_cfg = scenario.planning.verify
+    want = verify_cfg.candidates if method == "transfer" else 1
+    refined = refine(workcell, candidates, demo, kin, scenario.refine, scenario.motion, rng, feasible=max(1, want))
+    verify_s, verified = 0.0, None
+    if method == "transfer" and verify_cfg.candidates > 0 and refined.plan is not None:
+        # Simulate the feasible candidates on the object as perceived; execute the first that holds
+        # there (or, when none does, the best-ranked one).
+        from pipeline.verify import verify
+
+        t0 = time.perf_counter()
+        options = [(refined.cluster, refined.plan, refined.X_WH, refined.opening), *refined.alternatives]
+        k, _ = verify(scenario, [o[1] for o in options], result.problem.scorer, p, partial, rng)
+        verify_s = time.perf_counter() - t0
+        verified = k is not None
+        if k:
+            refined = dataclasses.replace(
+                refined, cluster=options[k][0], plan=options[k][1], X_WH=options[k][2], opening=options[k][3]
+            )
     base = dict(
         object=object_id,
         demo=demo.name,
@@ -283,6 +304,8 @@ def run_trial_detailed(
         rejections={r: sum(1 for _, x in refined.rejected if x == r) for r in sorted({x for _, x in refined.rejected})},
         object_friction=physics.object_friction,
         mass_scale=physics.mass_scale,
+        verify_s=verify_s,
+        verified=verified,
     )
     detail = {
         "X_WO": X_WO, "X_seen": X_seen, "points": p, "normals": n, "plan": result, "refined": refined,
@@ -336,8 +359,10 @@ def run_trials(
     partial=False,
     train_partial=False,
     other_poses: bool = False,
+    first_seed: int = 0,
 ):
-    """Runs every (demonstration, object) pair over `seeds` seeds and `methods`; returns the Trials.
+    """Runs every (demonstration, object) pair over `seeds` seeds (first_seed, first_seed + 1, ...)
+    and `methods`; returns the Trials.
 
     pairs: [(demonstration name, [object, ...]) or (demonstration name, [object, ...], hand id), ...];
     a pair without a hand runs on the scenario's, one with a hand on that hand (and the arm its
@@ -369,7 +394,7 @@ def run_trials(
         for o in objects
         for sp in splits(demos[h, d], o)
         for m in methods
-        for s in range(seeds)
+        for s in range(first_seed, first_seed + seeds)
     ]
     learned = {}
     trials = []
@@ -464,11 +489,11 @@ def tables(trials: list[Trial]) -> str:
         ts = [t for t in trials if t.method == m]
         # Over the trials that reached each stage (a trial refused at refinement simulates nothing).
         med = {}
-        for k in ("plan_s", "refine_s", "sim_s"):
+        for k in ("plan_s", "refine_s", "verify_s", "sim_s"):
             ran = [getattr(t, k) for t in ts if getattr(t, k) > 0]
             med[k] = f"{np.median(ran):.1f} s ({len(ran)})" if ran else "-"
         lines.append(
             f"Median time per {m} trial, over the trials that ran the stage: plan {med['plan_s']}, "
-            f"refine {med['refine_s']}, simulate {med['sim_s']}"
+            f"refine {med['refine_s']}, verify {med['verify_s']}, simulate {med['sim_s']}"
         )
     return "\n".join(lines)

@@ -28,8 +28,8 @@ DIRECTIONS = np.array([[1.0, 0, 0], [-1.0, 0, 0], [0, 1.0, 0], [0, -1.0, 0], [0,
 @dataclasses.dataclass
 class HoldConfig:
     # Rank the candidates the refinement walks down by whether they can hold (those that can first,
-    # each group by its score); off: by score alone.
-    enabled: bool = True
+    # each group by its score); off: by score alone (each is still assessed, for the record).
+    rank: bool = True
     # Cluster representatives assessed, best scored first (the rest follow in score order).
     candidates: int = 30
     # The planner's nominal friction of the object; the wrench space uses half of it.

@@ -73,7 +73,7 @@ class OptimiseConfig:
     # (The table at the pre-grasp is arrival_openings' business.)
     approach_weight: float = 0.0
     # Depth (m) the open hand may graze the object by at the pre-grasp, as refine.approach_penetration.
-    approach_tolerance: float = 0.004
+    approach_tolerance: float = 0.001
 
 
 class LinkProbes:

@@ -15,6 +15,7 @@ from pipeline.grasp_quality import HoldConfig, assess
 from pipeline.grasp_quality import rank as rank_by_holding
 from pipeline.optimise import LinkProbes, OptimiseConfig, Problem, arrival_openings, cluster, optimise
 from pipeline.query_density import QueryConfig, build_query_densities
+from pipeline.verify import VerifyConfig
 
 
 @dataclasses.dataclass
@@ -32,6 +33,9 @@ class PlanConfig:
     optimise: OptimiseConfig = dataclasses.field(default_factory=OptimiseConfig)
     # Ranking the clusters by whether they can hold (pipeline.grasp_quality).
     hold: HoldConfig = dataclasses.field(default_factory=HoldConfig)
+    # Simulating the best feasible candidates on the perceived object before executing one
+    # (pipeline.verify).
+    verify: VerifyConfig = dataclasses.field(default_factory=VerifyConfig)
 
 
 @dataclasses.dataclass
@@ -53,6 +57,8 @@ class PlanResult:
     # The holdability of the assessed cluster representatives (pipeline.grasp_quality.Holdability),
     # in the order of `clusters`' first entries; None when not assessed.
     holdability: object = None
+    # The optimisation problem (its scorer holds the perceived surface).
+    problem: object = None
 
 
 @functools.lru_cache(maxsize=4)
@@ -103,18 +109,18 @@ def plan(learned, points: np.ndarray, normals: np.ndarray, scenario, rng: np.ran
     clusters = cluster(X, q, s)
     t["cluster_s"] = time.perf_counter() - t0
     holdability = None
-    if cfg.hold.enabled and clusters:
+    if cfg.hold.candidates > 0 and clusters:
         # The clusters that can hold first (each group in score order), then the rest.
         t0 = time.perf_counter()
         head, tail = clusters[: cfg.hold.candidates], clusters[cfg.hold.candidates :]
         reps = np.array([c["representative"] for c in head])
         fingers = grip_fingers(learned, problem.kin.hand)
         holdability = assess(problem, X[reps], q[reps], fingers, cfg.hold)
-        order = rank_by_holding(s[reps], holdability, min(2, len(fingers)))
+        order = rank_by_holding(s[reps], holdability, min(2, len(fingers))) if cfg.hold.rank else np.arange(len(reps))
         clusters = [head[i] for i in order] + tail
         holdability = _reordered(holdability, order)
         t["hold_s"] = time.perf_counter() - t0
-    return PlanResult(X, q, s, per_link, problem.links, clusters, t, features, query, openings, holdability)
+    return PlanResult(X, q, s, per_link, problem.links, clusters, t, features, query, openings, holdability, problem)
 
 
 def grip_fingers(learned, hand) -> list[str]:

@@ -23,11 +23,12 @@ class RefineConfig:
     # Depth (m) the hand may touch the table by (a pinch of something low grazes it, as the
     # optimiser allows).
     table_penetration: float = 0.003
-    # Depth (m) the hand may press into the object at the grasp, where they touch by design, and
-    # graze it at the pre-grasp and on the approach (a thumb entering a cup brushes its rim; open
-    # fingers slide down beside a thin tube).
-    grasp_penetration: float = 0.006
-    approach_penetration: float = 0.004
+    # Depth (m) the open hand may press into the object at the grasp and graze it at the pre-grasp and
+    # on the approach: the fingers close until they touch, so the hand need not arrive in contact,
+    # and a thumb that grazes a light glass on its way in knocks it over (measured: 4 mm on the
+    # approach pushed the water glass 0.55 m).
+    grasp_penetration: float = 0.002
+    approach_penetration: float = 0.001
     # Wrist poses checked (and solved) along the approach, pre-grasp and grasp excluded.
     approach_samples: int = 3
     # Joint-space samples checked on the way from home to the pre-grasp.
@@ -59,6 +60,9 @@ class Refined:
     refine_s: float = 0.0
     # The fraction of the demonstrated opening the chosen candidate's hand arrives with.
     opening: float | None = None
+    # Further feasible candidates after the chosen one, best first: [(cluster index, JointPlan,
+    # X_WH, opening), ...] (as many as refine was asked for).
+    alternatives: list = dataclasses.field(default_factory=list)
 
     @property
     def failure_mode(self) -> str | None:
@@ -218,19 +222,19 @@ class Workcell:
         return None
 
     def solve_arm_clear(
-        self, X_WH, q_hand, q_seed, clearance: float, restarts: int = 4, rng=None
+        self, X_WH, q_hand, q_seed, clearance: float, restarts: int = 4, rng=None, near: bool = False
     ) -> tuple[np.ndarray | None, str | None]:
         """Returns (arm joints, None) that put the wrist at X_WH (4, 4) with the hand at q_hand and keep
         the arm `clearance` from everything (its hand included), or (None, why): "unreachable", or the
         arm's collision. Reachability is solved first, and the minimum-distance constraint only when
         the arm touches something (it is slower and fails more often from a poor start)."""
-        q = self.solve_ik(X_WH, q_hand, q_seed, None, restarts=restarts, rng=rng)
+        q = self.solve_ik(X_WH, q_hand, q_seed, None, restarts=restarts, rng=rng, near=near)
         if q is None:
             return None, "unreachable"
         why = self.arm_violation(q, q_hand, clearance)
         if why is None:
             return q, None
-        q_clear = self.solve_ik(X_WH, q_hand, q, clearance, restarts=restarts, rng=rng)
+        q_clear = self.solve_ik(X_WH, q_hand, q, clearance, restarts=restarts, rng=rng, near=near)
         if q_clear is None or self.arm_violation(q_clear, q_hand, clearance) is not None:
             return None, why
         return q_clear, None
@@ -243,10 +247,12 @@ class Workcell:
         clearance: float | None,
         restarts: int = 4,
         rng: np.random.Generator | None = None,
+        near: bool = False,
     ) -> np.ndarray | None:
         """Returns arm joints (n_arm,) that put the wrist at X_WH (4, 4) with the hand at q_hand, keeping
         `clearance` between the arm and everything (its hand included), or None. clearance None:
-        reachability alone."""
+        reachability alone. near: the solution closest to q_seed in joint space (a knot of a path
+        must not jump to another of the arm's redundant configurations: the drives cannot follow)."""
         plant = self.plant
         context = self.set_robot(q_seed, q_hand, "arm")
         ik = InverseKinematics(plant, context, with_joint_limits=True)
@@ -261,6 +267,12 @@ class Workcell:
         # Only the arm moves: the hand's joints and the object's free body keep their values.
         held = np.setdiff1d(np.arange(plant.num_positions()), self.arm_index)
         prog.AddBoundingBoxConstraint(q0[held], q0[held], q[held])
+        if near:
+            target = q0.copy()
+            target[self.arm_index] = q_seed
+            W = np.zeros((len(q0), len(q0)))
+            W[self.arm_index, self.arm_index] = 1.0
+            prog.AddQuadraticErrorCost(W, target, q)
         rng = rng or np.random.default_rng(0)
         seeds = [np.asarray(q_seed, float)] + [rng.uniform(self.lower, self.upper) for _ in range(restarts)]
         for seed in seeds:
@@ -281,7 +293,7 @@ class Workcell:
 def _motion_for(workcell, cfg: RefineConfig, motion, X_WH, q, X_pre, q_open, fingers, rng):
     """Returns (JointPlan, None) for a candidate's motion (wrist X_WH, contact configuration q, the
     hand arriving at q_open), or (None, reason)."""
-    from pipeline.trajectory import grasp_plan, interpolate_poses, path_violation
+    from pipeline.trajectory import arm_path, grasp_plan, interpolate_poses, path_violation
 
     home = np.asarray(workcell.station.arm.home, float)
     restarts = cfg.ik_restarts
@@ -303,14 +315,14 @@ def _motion_for(workcell, cfg: RefineConfig, motion, X_WH, q, X_pre, q_open, fin
     why = workcell.arm_violation(q_grasp, q, cfg.clearance)
     if why is not None:
         return None, why + " at the grasp"
-    q_pre = workcell.solve_ik(X_pre, q_open, q_grasp, None, restarts=restarts, rng=rng)
+    q_pre = workcell.solve_ik(X_pre, q_open, q_grasp, None, restarts=restarts, rng=rng, near=True)
     if q_pre is None:
         return None, "unreachable"
     why = workcell.violation(q_pre, q_open, cfg.clearance, cfg.approach_penetration, cfg.table_penetration)
     if why is not None:
         if "arm" not in why:
             return None, why + " at the pre-grasp"
-        q_pre = workcell.solve_ik(X_pre, q_open, q_pre, cfg.clearance, restarts=restarts, rng=rng)
+        q_pre = workcell.solve_ik(X_pre, q_open, q_pre, cfg.clearance, restarts=restarts, rng=rng, near=True)
         why = "unreachable" if q_pre is None else workcell.violation(
             q_pre, q_open, cfg.clearance, cfg.approach_penetration, cfg.table_penetration
         )  # fmt: skip
@@ -320,9 +332,9 @@ def _motion_for(workcell, cfg: RefineConfig, motion, X_WH, q, X_pre, q_open, fin
     approach = []
     seed = q_pre
     for X in interpolate_poses(X_pre, X_WH, cfg.approach_samples):
-        q_k = workcell.solve_ik(X, q_open, seed, 0.0, restarts=restarts, rng=rng)
-        if q_k is None:
-            q_k = workcell.solve_ik(X, q_open, seed, None, restarts=restarts, rng=rng)
+        q_k = workcell.solve_ik(X, q_open, seed, None, restarts=restarts, rng=rng, near=True)
+        if q_k is not None and workcell.arm_violation(q_k, q_open, 0.0) is not None:
+            q_k = workcell.solve_ik(X, q_open, q_k, 0.0, restarts=restarts, rng=rng, near=True)
         why = "unreachable" if q_k is None else workcell.violation(
             q_k, q_open, cfg.clearance, cfg.approach_penetration, cfg.table_penetration
         )  # fmt: skip
@@ -333,7 +345,7 @@ def _motion_for(workcell, cfg: RefineConfig, motion, X_WH, q, X_pre, q_open, fin
     # The lift: the arm carries the closed hand up; it must not fold into it on the way.
     X_lift = np.array(X_WH, float)
     X_lift[2, 3] += motion.lift_m
-    q_lift, why = workcell.solve_arm_clear(X_lift, q, q_grasp, cfg.clearance, restarts=restarts, rng=rng)
+    q_lift, why = workcell.solve_arm_clear(X_lift, q, q_grasp, cfg.clearance, restarts=restarts, rng=rng, near=True)
     if q_lift is None:
         return None, "unreachable (lift)" if why == "unreachable" else why + " in the lift"
     for t in np.linspace(0.0, 1.0, cfg.lift_samples + 2):
@@ -346,13 +358,20 @@ def _motion_for(workcell, cfg: RefineConfig, motion, X_WH, q, X_pre, q_open, fin
     if path_violation(workcell, home, q_pre, q_open, *graze) is not None:
         X_via = np.array(X_pre, float)
         X_via[2, 3] += cfg.via_height
-        q_via = workcell.solve_ik(X_via, q_open, q_pre, cfg.clearance, restarts=restarts, rng=rng)
+        q_via = workcell.solve_ik(X_via, q_open, q_pre, cfg.clearance, restarts=restarts, rng=rng, near=True)
         if q_via is None or any(
             path_violation(workcell, a, b, q_open, *graze) is not None for a, b in ((home, q_via), (q_via, q_pre))
         ):
             return None, "collision on the path from home"
         way = [home, q_via, q_pre]
     plan = grasp_plan(way, approach, q_grasp, q_lift, q_open, q, fingers, motion, workcell.velocity_limits)
+    # The drives follow a spline through the knots, not straight lines between them: the path that
+    # is executed is the one checked, from home to the pre-grasp, densely in time.
+    t_pre = plan.knots[plan.i_pre][0]
+    for q_arm in arm_path(plan, 0.0, t_pre, cfg.path_samples * (len(way) - 1)):
+        why = workcell.violation(q_arm, q_open, cfg.clearance, cfg.approach_penetration, cfg.table_penetration)
+        if why is not None:
+            return None, why + " on the path from home"
     return plan, None
 
 
@@ -375,9 +394,12 @@ def closing_fingers(demo, hand) -> list[str]:
     return named or list(hand.closing.fingers)
 
 
-def refine(workcell, candidates, demo, kin, cfg: RefineConfig, motion, rng: np.random.Generator) -> Refined:
+def refine(
+    workcell, candidates, demo, kin, cfg: RefineConfig, motion, rng: np.random.Generator, feasible: int = 1
+) -> Refined:
     """Walks down ranked candidates [(X_WH (4, 4), q (n_actuated,)) or (X_WH, q, opening), ...] and
-    returns the first feasible one with its JointPlan (Refined), or every rejection's reason.
+    returns the first feasible one with its JointPlan (Refined), or every rejection's reason; with
+    feasible > 1, the next feasible ones too (Refined.alternatives), up to that many in all.
 
     opening: the fraction of the demonstrated opening h_t - h_g the hand arrives with (the
     optimiser's choice, the largest that keeps every link above the table); narrower ones follow
@@ -385,7 +407,7 @@ def refine(workcell, candidates, demo, kin, cfg: RefineConfig, motion, rng: np.r
     import time
 
     t0 = time.perf_counter()
-    rejected = []
+    rejected, found = [], []
     fingers = closing_fingers(demo, kin.hand)
     for rank, candidate in enumerate(candidates[: cfg.max_candidates]):
         X_WH, q = candidate[0], candidate[1]
@@ -399,10 +421,17 @@ def refine(workcell, candidates, demo, kin, cfg: RefineConfig, motion, rng: np.r
             plan, why = _motion_for(workcell, cfg, motion, X_WH, q, X_pre, q_arrive, fingers, rng)
             if plan is not None or not why.startswith("collision (hand-"):
                 break
-        if plan is not None:
-            return Refined(rank, plan, np.asarray(X_WH), rejected, time.perf_counter() - t0, opening)
-        rejected.append((rank, why))
-    return Refined(None, None, None, rejected, time.perf_counter() - t0)
+        if plan is None:
+            if not found:
+                rejected.append((rank, why))
+            continue
+        found.append((rank, plan, np.asarray(X_WH), float(opening)))
+        if len(found) >= feasible:
+            break
+    if not found:
+        return Refined(None, None, None, rejected, time.perf_counter() - t0)
+    rank, plan, X_WH, opening = found[0]
+    return Refined(rank, plan, X_WH, rejected, time.perf_counter() - t0, opening, found[1:])
 
 
 def cloud_obstacle_sdf(points: np.ndarray, spacing: float = 0.01, radius: float = 0.003) -> str:

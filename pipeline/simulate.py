@@ -18,7 +18,6 @@ from pydrake.multibody.tree import SpatialInertia
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import LeafSystem
 from pydrake.systems.primitives import TrajectorySource
-from pydrake.trajectories import PiecewisePolynomial
 
 from pipeline.closing import HandCloser
 from pipeline.errors import UserError
@@ -26,7 +25,7 @@ from pipeline.hand import load_hand
 from pipeline.judge import DISTURBANCE_DIRECTIONS, EvaluationConfig, Physics, failure_mode
 from pipeline.objects import cylinder_sdf
 from pipeline.scene import actuated_order, build_station, pose_to_transform
-from pipeline.trajectory import JointPlan, grasp_plan
+from pipeline.trajectory import JointPlan, distinct_knots, grasp_plan, spline
 
 
 @dataclasses.dataclass
@@ -115,17 +114,11 @@ class _Disturbance(LeafSystem):
         output.set_value([push])
 
 
-def _hand_spline(plant, hand, times, q_knots):
-    """The actuated hand joints through the knots (description order), a shape-preserving cubic."""
-    return PiecewisePolynomial.CubicShapePreserving(times, np.asarray(q_knots).T, zero_end_point_derivatives=True)
-
-
 def _arm_source(builder, plant, model, times, q_knots, joint_names):
     """Connects a TrajectorySource of [q; v] through the knots to `model`'s desired-state port."""
     order = actuated_order(plant, model)
     perm = [joint_names.index(n) for n in order]
-    knots = np.asarray(q_knots)[:, perm].T  # (n_act, n_times)
-    traj = PiecewisePolynomial.CubicShapePreserving(times, knots, zero_end_point_derivatives=True)
+    traj = spline(times, np.asarray(q_knots)[:, perm])
     source = builder.AddSystem(TrajectorySource(traj, output_derivative_order=1))
     builder.Connect(source.get_output_port(), plant.get_desired_state_input_port(model))
     return traj
@@ -190,14 +183,14 @@ def execute_grasp(
     q_grasp, why = workcell.solve_arm_clear(motion.X_WH, motion.q_open, home, clearance, restarts)
     if q_grasp is None:
         raise UnreachableError("grasp" + ("" if why == "unreachable" else f" ({why})"))
-    q_pre, why = workcell.solve_arm_clear(motion.X_WH_pre, motion.q_open, q_grasp, clearance, restarts)
+    q_pre, why = workcell.solve_arm_clear(motion.X_WH_pre, motion.q_open, q_grasp, clearance, restarts, near=True)
     if q_pre is None:
         raise UnreachableError("pre-grasp" + ("" if why == "unreachable" else f" ({why})"))
     # The lift keeps the wrist's orientation and raises its position.
     X_lift = np.array(motion.X_WH, float)
     X_lift[2, 3] += scenario.motion.lift_m
     q_hand = motion.q_open if motion.q_contact is None else motion.q_contact
-    q_lift, why = workcell.solve_arm_clear(X_lift, q_hand, q_grasp, clearance, restarts)
+    q_lift, why = workcell.solve_arm_clear(X_lift, q_hand, q_grasp, clearance, restarts, near=True)
     if q_lift is None:
         raise UnreachableError("lift" + ("" if why == "unreachable" else f" ({why})"))
     fingers = motion.fingers or list(hand.closing.fingers)
@@ -245,8 +238,7 @@ def execute_plan(
     plant, builder = station.plant, station.builder
     body = plant.get_body(plant.GetBodyIndices(station.objects["object"])[0])
     hand = station.hand
-    # A phase of zero length (no approach, say) leaves no knot of its own.
-    knots = [k for i, k in enumerate(plan.knots) if i == 0 or k[0] > plan.knots[i - 1][0] + 1e-9]
+    knots = distinct_knots(plan.knots)
     times = [k[0] for k in knots]
     t_end = plan.duration
     _arm_source(builder, plant, station.arm_model, times, [k[1] for k in knots], station.arm.joints)
@@ -255,7 +247,7 @@ def execute_plan(
         upto = [k for k in knots if k[0] <= plan.t_close + 1e-9]
         if len(upto) < 2:
             upto = [upto[0], (upto[0][0] + 1e-3, upto[0][1], upto[0][2])]
-        approach = _hand_spline(plant, hand, [k[0] for k in upto], [k[2] for k in upto])
+        approach = spline([k[0] for k in upto], [k[2] for k in upto])
         closer = builder.AddSystem(HandCloser(plant, station.hand_model, hand, approach, plan.closing))
         builder.Connect(plant.get_state_output_port(), closer.get_input_port())
         builder.Connect(closer.get_output_port(), plant.get_desired_state_input_port(station.hand_model))

@@ -70,10 +70,35 @@ class JointPlan:
     t_closed: float
     t_lifted: float
     closing: ClosingPlan | None = None
+    # The index of the knot at the pre-grasp (the path from the start ends there).
+    i_pre: int = 0
 
     @property
     def duration(self) -> float:
         return float(self.knots[-1][0])
+
+
+def spline(times, q_knots):
+    """The path through knots (n_times,) x (n_times, n_joints) as the robot's drives follow it: a
+    shape-preserving cubic per joint with zero end velocities (a PiecewisePolynomial of
+    (n_joints, 1) values). The simulation tracks this spline, and the refinement checks it."""
+    from pydrake.trajectories import PiecewisePolynomial
+
+    return PiecewisePolynomial.CubicShapePreserving(
+        np.asarray(times, float), np.asarray(q_knots, float).T, zero_end_point_derivatives=True
+    )
+
+
+def distinct_knots(knots: list) -> list:
+    """The knots without repeats in time (a phase of zero length leaves no knot of its own)."""
+    return [k for i, k in enumerate(knots) if i == 0 or k[0] > knots[i - 1][0] + 1e-9]
+
+
+def arm_path(plan: "JointPlan", t0: float, t1: float, samples: int) -> np.ndarray:
+    """Returns (samples, n_arm) arm joints along the plan's spline between times t0 and t1."""
+    knots = distinct_knots(plan.knots)
+    traj = spline([k[0] for k in knots], [k[1] for k in knots])
+    return np.array([traj.value(t)[:, 0] for t in np.linspace(t0, t1, samples)])
 
 
 def segment_time(q_a, q_b, velocity_limits: np.ndarray, fraction: float, minimum: float = 0.5) -> float:
@@ -104,9 +129,11 @@ def grasp_plan(
         t += segment_time(a, b, velocity_limits, cfg.velocity_fraction)
         knots.append((t, b, q_open))
     step = cfg.approach_s / (len(approach) + 1)
+    prev = way[-1]
     for q_k in [*approach, q_grasp]:
-        t += step
+        t += segment_time(prev, q_k, velocity_limits, cfg.velocity_fraction, minimum=step)
         knots.append((t, q_k, q_open))
+        prev = q_k
     t_close = t
     t_squeeze = t_close + cfg.close_s
     t_squeezed = t_squeeze + cfg.squeeze_s
@@ -117,6 +144,7 @@ def grasp_plan(
     knots.append((t, q_lift, q_open))
     t_lifted = t
     knots.append((t + cfg.hold_s, q_lift, q_open))
+    i_pre = len(way)
     closing = ClosingPlan(
         q_start=np.asarray(q_open, float),
         q_contact=None if q_contact is None else np.asarray(q_contact, float),
@@ -126,7 +154,30 @@ def grasp_plan(
         t_squeezed=t_squeezed,
         speed=closing_speed,
     )
-    return JointPlan(knots=knots, t_close=t_close, t_closed=t_squeezed, t_lifted=t_lifted, closing=closing)
+    return JointPlan(knots=knots, t_close=t_close, t_closed=t_squeezed, t_lifted=t_lifted, closing=closing, i_pre=i_pre)
+
+
+def from_pregrasp(plan: JointPlan, hold_s: float, settle_s: float = 0.2) -> JointPlan:
+    """Returns the plan starting at its pre-grasp (after settle_s at rest there), ending hold_s after
+    the lift: the part of a grasp that involves the object."""
+    shift = plan.knots[plan.i_pre][0] - settle_s
+    t_pre, q_arm, q_hand = plan.knots[plan.i_pre]
+    knots = [(0.0, q_arm, q_hand)] + [(t - shift, a, h) for t, a, h in plan.knots[plan.i_pre :]]
+    knots[-1] = (plan.t_lifted - shift + hold_s, knots[-1][1], knots[-1][2])
+    closing = None
+    if plan.closing is not None:
+        c = plan.closing
+        closing = dataclasses.replace(
+            c, t_close=c.t_close - shift, t_squeeze=c.t_squeeze - shift, t_squeezed=c.t_squeezed - shift
+        )
+    return JointPlan(
+        knots=knots,
+        t_close=plan.t_close - shift,
+        t_closed=plan.t_closed - shift,
+        t_lifted=plan.t_lifted - shift,
+        closing=closing,
+        i_pre=1,
+    )
 
 
 def interpolate_poses(X_a: np.ndarray, X_b: np.ndarray, n: int) -> list[np.ndarray]:

@@ -3,9 +3,10 @@
 name: power-coke_bottle
 hand: allegro
 grasp_type: power
-source: 'recorded in Drake simulation by grasp-transfer record (fingers touching at h_g: index, middle, ring, thumb)'
+source: 'recorded in Drake simulation by grasp-transfer record (fingers stopped by contact at h_g: index, middle,
+  ring, thumb)'
 grip_fingers: [thumb, index, middle, ring]
-object_motion: []
+object_motion: [0.0, 0.0867]
 object:
   id: coke_bottle
   rest_pose: 0
@@ -32,9 +33,9 @@ approach:
   X_WH:
     xyz: [0.0445, 0.1, 0.07]
     rpy_deg: [90.0, -0.0, 0.0]
-  joints: {joint_12: 0.940931, joint_13: 1.068927, joint_14: 0.807007, joint_15: 1.140233, joint_0: 0.038797, joint_1: 1.265668,
-    joint_2: 0.849164, joint_3: 0.99314, joint_4: -0.013034, joint_5: 1.326456, joint_6: 0.739242, joint_7: 1.110484,
-    joint_8: -0.047015, joint_9: 1.24931, joint_10: 0.859453, joint_11: 0.985375}
+  joints: {joint_12: 1.0, joint_13: 0.264162, joint_14: 0.52554, joint_15: 0.526891, joint_0: 3.2e-05, joint_1: 0.829355,
+    joint_2: 0.82883, joint_3: 0.830553, joint_4: -8.1e-05, joint_5: 0.840043, joint_6: 0.838897, joint_7: 0.840578,
+    joint_8: -3.4e-05, joint_9: 0.82898, joint_10: 0.828243, joint_11: 0.829837}
   X_WO:
-    xyz: [0.087886, 0.020168, -0.000524]
-    rpy_deg: [-0.1822, -0.0406, 26.7209]
+    xyz: [0.100143, 0.000167, -0.000154]
+    rpy_deg: [0.0544, -0.0703, 0.0549]

@@ -3,9 +3,10 @@
 name: handle-mug_2
 hand: dlr_hand_2
 grasp_type: handle
-source: 'recorded in Drake simulation by grasp-transfer record (fingers touching at h_g: index, middle, thumb)'
+source: 'recorded in Drake simulation by grasp-transfer record (fingers stopped by contact at h_g: index, middle,
+  thumb)'
 grip_fingers: [thumb, index, middle]
-object_motion: []
+object_motion: [0.0003, 0.2539]
 object:
   id: mug_2
   rest_pose: 0
@@ -13,7 +14,7 @@ object:
   yaw_deg: 90.0
 recording:
   X_PH:
-    xyz: [0.239251, 0.02, 0.085]
+    xyz: [0.2243, 0.005, 0.085]
     rpy_deg: [-90.0, -0.0, 90.0]
   approach_distance: 0.06
   approach_direction_H: [0.0, 0.0, 1.0]
@@ -23,16 +24,16 @@ recording:
 approach:
 - label: h_t
   X_WH:
-    xyz: [0.08, 0.179251, 0.085]
+    xyz: [0.095, 0.1643, 0.085]
     rpy_deg: [-90.0, -0.0, 180.0]
   joints: {thumb_j0: 0.0, thumb_j1: 0.0, thumb_j2: 0.0, index_j0: 0.0, index_j1: 0.1, index_j2: 0.0, middle_j0: 0.0,
     middle_j1: 0.1, middle_j2: 0.0, ring_j0: 0.0, ring_j1: 1.2, ring_j2: 1.2}
 - label: h_g
   X_WH:
-    xyz: [0.08, 0.119251, 0.085]
+    xyz: [0.095, 0.1043, 0.085]
     rpy_deg: [-90.0, -0.0, 180.0]
-  joints: {thumb_j0: 0.018526, thumb_j1: 0.141182, thumb_j2: 0.396208, index_j0: 0.129779, index_j1: 0.179842, index_j2: 0.557397,
-    middle_j0: 0.183916, middle_j1: 0.415538, middle_j2: 0.836705, ring_j0: 1.7e-05, ring_j1: 1.199908, ring_j2: 1.200004}
+  joints: {thumb_j0: -0.000141, thumb_j1: 0.411089, thumb_j2: 0.412316, index_j0: -0.0, index_j1: 0.109155, index_j2: 0.011903,
+    middle_j0: 0.004001, middle_j1: 0.427237, middle_j2: 0.332064, ring_j0: 0.0, ring_j1: 1.2, ring_j2: 1.2}
   X_WO:
-    xyz: [0.05205, -0.129889, 0.009753]
-    rpy_deg: [-9.6957, 6.997, 88.0031]
+    xyz: [0.100031, -0.136875, 0.00033]
+    rpy_deg: [-0.0058, 0.3028, 89.9861]

@@ -3,9 +3,10 @@
 name: pinch_support-coke_bottle
 hand: dlr_hand_2
 grasp_type: pinch_support
-source: 'recorded in Drake simulation by grasp-transfer record (fingers touching at h_g: index, middle, thumb)'
+source: 'recorded in Drake simulation by grasp-transfer record (fingers stopped by contact at h_g: index, middle,
+  thumb)'
 grip_fingers: [thumb, index, middle]
-object_motion: []
+object_motion: [0.0, 0.0839]
 object:
   id: coke_bottle
   rest_pose: 0
@@ -31,8 +32,8 @@ approach:
   X_WH:
     xyz: [0.055, 0.02, 0.35]
     rpy_deg: [180.0, -0.0, 0.0]
-  joints: {thumb_j0: 0.253216, thumb_j1: 0.543473, thumb_j2: 0.438246, index_j0: 0.189082, index_j1: 0.103733, index_j2: 0.518451,
-    middle_j0: 0.078964, middle_j1: 0.46271, middle_j2: 0.793614, ring_j0: 4.3e-05, ring_j1: 0.099985, ring_j2: -3.0e-06}
+  joints: {thumb_j0: 0.000326, thumb_j1: 0.255239, thumb_j2: 0.156427, index_j0: 2.1e-05, index_j1: 0.421915, index_j2: 0.322612,
+    middle_j0: 0.000835, middle_j1: 0.538138, middle_j2: 0.439682, ring_j0: -0.0, ring_j1: 0.1, ring_j2: 0.0}
   X_WO:
-    xyz: [0.086597, -0.01096, 0.02003]
-    rpy_deg: [9.112, -14.7826, -50.6477]
+    xyz: [0.100019, -0.00026, 7.3e-05]
+    rpy_deg: [0.019, -0.0514, 0.0455]

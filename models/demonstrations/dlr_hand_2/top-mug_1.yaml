@@ -3,9 +3,10 @@
 name: top-mug_1
 hand: dlr_hand_2
 grasp_type: top
-source: 'recorded in Drake simulation by grasp-transfer record (fingers touching at h_g: index, middle, thumb)'
+source: 'recorded in Drake simulation by grasp-transfer record (fingers stopped by contact at h_g: index, middle,
+  thumb)'
 grip_fingers: [thumb, index, middle]
-object_motion: []
+object_motion: [0.0003, 0.2667]
 object:
   id: mug_1
   rest_pose: 0
@@ -13,7 +14,7 @@ object:
   yaw_deg: 90.0
 recording:
   X_PH:
-    xyz: [-0.0415, -0.03, 0.26]
+    xyz: [-0.0415, -0.03, 0.276]
     rpy_deg: [180.0, 0.0, 90.0]
   approach_distance: 0.06
   approach_direction_H: [0.0, 0.0, 1.0]
@@ -23,16 +24,16 @@ recording:
 approach:
 - label: h_t
   X_WH:
-    xyz: [0.13, -0.0415, 0.32]
+    xyz: [0.13, -0.0415, 0.336]
     rpy_deg: [180.0, -0.0, 180.0]
   joints: {thumb_j0: 0.0, thumb_j1: 0.0, thumb_j2: 0.0, index_j0: 0.0, index_j1: 0.1, index_j2: 0.0, middle_j0: 0.0,
     middle_j1: 0.1, middle_j2: 0.0, ring_j0: 0.0, ring_j1: 0.1, ring_j2: 0.0}
 - label: h_g
   X_WH:
-    xyz: [0.13, -0.0415, 0.26]
+    xyz: [0.13, -0.0415, 0.276]
     rpy_deg: [180.0, -0.0, 180.0]
-  joints: {thumb_j0: 0.465456, thumb_j1: 0.455017, thumb_j2: 0.458724, index_j0: 0.310635, index_j1: 0.129197, index_j2: 0.558662,
-    middle_j0: 0.154488, middle_j1: 0.550729, middle_j2: 0.846866, ring_j0: 0.000322, ring_j1: 0.600428, ring_j2: 0.899612}
+  joints: {thumb_j0: 8.5e-05, thumb_j1: 0.241294, thumb_j2: 0.241683, index_j0: -5.3e-05, index_j1: 0.306367, index_j2: 0.207112,
+    middle_j0: 0.000535, middle_j1: 0.414092, middle_j2: 0.315365, ring_j0: 0.0, ring_j1: 1.16066, ring_j2: 1.06066}
   X_WO:
-    xyz: [0.109071, -0.021706, 0.010804]
-    rpy_deg: [-2.2512, 15.6177, 23.0275]
+    xyz: [0.099738, -0.020042, 0.000363]
+    rpy_deg: [0.0339, 0.3123, 89.9932]

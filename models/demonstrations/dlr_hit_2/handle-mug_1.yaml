@@ -3,9 +3,9 @@
 name: handle-mug_1
 hand: dlr_hit_2
 grasp_type: handle
-source: 'recorded in Drake simulation by grasp-transfer record (fingers touching at h_g: index, thumb)'
+source: 'recorded in Drake simulation by grasp-transfer record (fingers stopped by contact at h_g: index, thumb)'
 grip_fingers: [thumb, index]
-object_motion: []
+object_motion: [0.0003, 0.2535]
 object:
   id: mug_1
   rest_pose: 0
@@ -32,9 +32,9 @@ approach:
   X_WH:
     xyz: [0.1563, 0.0726, 0.0625]
     rpy_deg: [90.0, -90.0, 90.0]
-  joints: {thumb_j0: 0.031164, thumb_j1: 0.884598, thumb_j2: 0.567431, index_j0: 0.002791, index_j1: 0.463855, index_j2: 0.899616,
-    middle_j0: 0.020657, middle_j1: 1.452011, middle_j2: 1.100008, ring_j0: -0.0, ring_j1: 1.400005, ring_j2: 1.100003,
-    little_j0: -0.0, little_j1: 1.400005, little_j2: 1.100003}
+  joints: {thumb_j0: 5.2e-05, thumb_j1: 0.754148, thumb_j2: 0.754322, index_j0: -0.00028, index_j1: 0.055357, index_j2: 0.062882,
+    middle_j0: -5.7e-05, middle_j1: 1.400389, middle_j2: 1.1, ring_j0: 0.0, ring_j1: 1.4, ring_j2: 1.1, little_j0: 0.0,
+    little_j1: 1.4, little_j2: 1.1}
   X_WO:
-    xyz: [0.297804, -0.008486, 0.006047]
-    rpy_deg: [-1.5596, -7.3122, 93.6854]
+    xyz: [0.30011, -0.01973, 0.000242]
+    rpy_deg: [0.0015, 0.275, 90.0656]

@@ -3,9 +3,10 @@
 name: pinch_support-tablet_tube
 hand: dlr_hit_2
 grasp_type: pinch_support
-source: 'recorded in Drake simulation by grasp-transfer record (fingers touching at h_g: index, thumb)'
+source: 'recorded in Drake simulation by grasp-transfer record (fingers stopped by contact at h_g: index, middle,
+  thumb)'
 grip_fingers: [thumb, index, middle]
-object_motion: [0.001, 4.2197]
+object_motion: [0.0008, 2.1644]
 object:
   id: tablet_tube
   rest_pose: 0
@@ -13,7 +14,7 @@ object:
   yaw_deg: 0.0
 recording:
   X_PH:
-    xyz: [-0.027, 0.02, 0.22]
+    xyz: [-0.027, 0.02, 0.232]
     rpy_deg: [180.0, 0.0, 0.0]
   approach_distance: 0.06
   approach_direction_H: [0.0, 0.0, 1.0]
@@ -23,17 +24,17 @@ recording:
 approach:
 - label: h_t
   X_WH:
-    xyz: [0.073, 0.02, 0.28]
+    xyz: [0.073, 0.02, 0.292]
     rpy_deg: [180.0, -0.0, 0.0]
   joints: {thumb_j0: 0.0, thumb_j1: 0.5, thumb_j2: 0.35, index_j0: 0.0, index_j1: 0.1, index_j2: 0.0, middle_j0: 0.0,
     middle_j1: 0.1, middle_j2: 0.0, ring_j0: 0.0, ring_j1: 0.1, ring_j2: 0.0, little_j0: 0.0, little_j1: 0.1, little_j2: 0.0}
 - label: h_g
   X_WH:
-    xyz: [0.073, 0.02, 0.22]
+    xyz: [0.073, 0.02, 0.232]
     rpy_deg: [180.0, -0.0, 0.0]
-  joints: {thumb_j0: -0.000788, thumb_j1: 0.522988, thumb_j2: 0.373831, index_j0: -0.000354, index_j1: 0.11649,
-    index_j2: 0.017779, middle_j0: 0.002166, middle_j1: 0.096285, middle_j2: -0.0, ring_j0: -0.0, ring_j1: 0.1,
-    ring_j2: -0.0, little_j0: -0.0, little_j1: 0.1, little_j2: 0.0}
+  joints: {thumb_j0: -0.000883, thumb_j1: 0.513633, thumb_j2: 0.364982, index_j0: -0.000422, index_j1: 0.114693,
+    index_j2: 0.01615, middle_j0: 0.000694, middle_j1: 0.099982, middle_j2: 0.002085, ring_j0: 0.0, ring_j1: 0.1,
+    ring_j2: 0.0, little_j0: 0.0, little_j1: 0.1, little_j2: 0.0}
   X_WO:
-    xyz: [0.100293, 0.000614, -0.000243]
-    rpy_deg: [-0.0748, -2.9137, 3.0254]
+    xyz: [0.10065, -0.000159, 0.000411]
+    rpy_deg: [-0.1626, -1.718, 1.3073]

@@ -1,0 +1,135 @@
+"""Verification before execution: simulate the best feasible candidates on a model of the object built
+only from what the planner perceived, and execute the first that holds.
+
+The model never sees the true object: its surface is the planner's own voxelised signed distance of
+the cloud it saw (pipeline.optimise.CompiledScorer), cut into convex parts (the inside voxels
+clustered by k-means, each cluster replaced by its convex hull: a cup's cavity and a handle's hole
+stay open); a cloud seen from two views only, whose back is unknown, is closed by its convex hull
+down to the table. Its mass is the volume of the cloud's convex hull times a nominal density, its
+friction nominal. The candidate's joint-space plan is executed on it from the pre-grasp (the path
+from home does not touch the object), and the judge's rule (lifted, held by enough fingers) decides.
+"""
+
+import dataclasses
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+
+@dataclasses.dataclass
+class VerifyConfig:
+    # Feasible candidates simulated on the perceived model, best first; the first that holds is
+    # executed (0: none, the first feasible candidate is executed as it is).
+    candidates: int = 3
+    # The perceived object's nominal density (kg/m^3, over its convex hull's volume) and friction.
+    density: float = 400.0
+    friction: float = 0.5
+    # Convex parts of the perceived surface (k-means clusters of its inside voxels).
+    parts: int = 24
+    # The verification's hold after the lift (s): shorter than the judge's, the grasp either held
+    # through the lift or it did not.
+    hold_s: float = 0.5
+
+
+def _hull(points: np.ndarray):
+    import trimesh
+
+    if len(points) < 4:
+        return None
+    try:
+        hull = trimesh.convex.convex_hull(points)
+    except Exception:
+        return None
+    return hull if hull.volume > 1e-9 else None
+
+
+def perceived_parts(scorer, p_WO: np.ndarray, partial: bool, n_parts: int, rng: np.random.Generator) -> list:
+    """Convex trimeshes (world frame) of the object as perceived: k-means clusters of the inside
+    voxels of the scorer's signed distance, each by its convex hull; for a partial cloud, the convex
+    hull of the points and their shadow on the table (z = 0)."""
+    from scipy.cluster.vq import kmeans2
+
+    if partial:
+        floor = p_WO.copy()
+        floor[:, 2] = 0.0
+        hull = _hull(np.vstack([p_WO, floor]))
+        return [hull] if hull is not None else []
+    dims, h = scorer.s_dims, scorer.s_h
+    inside = np.nonzero(scorer.s_val < 0)[0]
+    if len(inside) < 8:
+        return []
+    iz = inside % dims[2]
+    iy = (inside // dims[2]) % dims[1]
+    ix = inside // (dims[1] * dims[2])
+    centres = scorer.s_origin + h * np.stack([ix, iy, iz], axis=1)
+    centres = centres[centres[:, 2] >= 0.5 * h]  # nothing below the table top
+    k = int(min(n_parts, max(1, len(centres) // 20)))
+    _, label = kmeans2(centres, k, seed=rng, minit="++")
+    # Each voxel stands for a cube: its corners make the hull cover the surface, not only the centres.
+    corners = 0.5 * h * np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)])
+    parts = []
+    for j in range(k):
+        c = centres[label == j]
+        if len(c) == 0:
+            continue
+        pts = (c[:, None, :] + corners[None]).reshape(-1, 3)
+        pts[:, 2] = np.maximum(pts[:, 2], 0.0)
+        hull = _hull(pts)
+        if hull is not None:
+            parts.append(hull)
+    return parts
+
+
+def perceived_object(
+    scorer, p_WO: np.ndarray, partial: bool, config: VerifyConfig, folder: Path, rng: np.random.Generator
+) -> str | None:
+    """Writes the perceived object (its convex parts and an SDF of one free body whose frame is the
+    world's, so that it starts where it was perceived) into `folder`; returns the SDF file's path,
+    or None when nothing solid was perceived."""
+    from pipeline.objects import object_sdf
+
+    parts = perceived_parts(scorer, p_WO, partial, config.parts, rng)
+    if not parts:
+        return None
+    hull = _hull(p_WO)
+    if hull is None:
+        return None
+    mass = float(hull.volume * config.density)
+    com = np.asarray(hull.center_mass)
+    inertia = np.asarray(hull.moment_inertia) * (mass / hull.mass)
+    uris = []
+    for k, part in enumerate(parts):
+        part.export(Path(folder) / f"part_{k:02d}.obj")
+        uris.append(f"part_{k:02d}.obj")
+    hull.export(Path(folder) / "visual.obj")
+    path = Path(folder) / "perceived.sdf"
+    path.write_text(object_sdf("perceived", mass, com, inertia, "visual.obj", uris))
+    return str(path)
+
+
+def verify(scenario, plans: list, scorer, p_WO: np.ndarray, partial: bool, rng: np.random.Generator):
+    """Simulates each JointPlan of `plans` (best first) on the perceived object; returns (index of the
+    first that holds or None, [LiftResult, ...] of those simulated)."""
+    from pipeline.simulate import execute_plan
+    from pipeline.trajectory import from_pregrasp
+
+    cfg = scenario.planning.verify
+    results = []
+    with tempfile.TemporaryDirectory(prefix="grasp-transfer-verify-") as tmp:
+        sdf = perceived_object(scorer, p_WO, partial, cfg, Path(tmp), rng)
+        if sdf is None:
+            return None, results
+        sim = dataclasses.replace(scenario.simulation, object_friction=cfg.friction)
+        motion = dataclasses.replace(scenario.motion, hold_s=cfg.hold_s)
+        nominal = dataclasses.replace(scenario, simulation=sim, motion=motion)
+        for k, plan in enumerate(plans):
+            try:
+                r = execute_plan(nominal, sdf, np.eye(4), from_pregrasp(plan, cfg.hold_s), record=False).result
+            except RuntimeError:
+                # A simulation that fails on a model made from a cloud says nothing of the grasp.
+                continue
+            results.append(r)
+            if r.success:
+                return k, results
+    return None, results
