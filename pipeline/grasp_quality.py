@@ -222,9 +222,11 @@ def assess(problem, X_WH: np.ndarray, q: np.ndarray, fingers: list[str], config:
     return Holdability(contacts, reached, cap, needed, holds)
 
 
-def rank(scores: np.ndarray, holdability: Holdability, reach_needed: int) -> np.ndarray:
-    """Indices of the assessed candidates, those that hold (and whose closing fingers reach the
-    surface, at least reach_needed of them) first, each group best score first."""
-    ok = holdability.holds & np.array([len(r) >= reach_needed for r in holdability.reached])
-    order = np.argsort(-scores, kind="stable")
-    return np.r_[order[ok[order]], order[~ok[order]]]
+def rank(scores: np.ndarray, holdability: Holdability, reach_needed: int, clear: np.ndarray | None = None):
+    """Indices of the assessed candidates: first those that hold (and whose closing fingers reach the
+    surface, at least reach_needed of them) and whose hand arrives clear of the object, then those
+    that hold, then those that arrive clear, then the rest; each group best score first."""
+    holds = holdability.holds & np.array([len(r) >= reach_needed for r in holdability.reached])
+    clear = np.ones(len(scores), bool) if clear is None else np.asarray(clear, bool)
+    tier = np.where(holds & clear, 0, np.where(holds, 1, np.where(clear, 2, 3)))
+    return np.lexsort((-scores, tier))

@@ -53,10 +53,13 @@ class OptimiseConfig:
     # millimetre costs as much as a link far from every kernel, so the search leaves the table;
     # candidates left below it are not returned at all.
     table_weight: float = 20000.0
-    # The fractions of the demonstrated opening h_t - h_g the hand may arrive with, widest first: each
-    # candidate gets the widest that keeps every link above the table at the pre-grasp and at the
-    # grasp (0: the hand arrives at its contact configuration).
-    arrival_openings: list[float] = dataclasses.field(default_factory=lambda: [1.0, 0.75, 0.5, 0.25, 0.0])
+    # The fractions of the demonstrated opening h_t - h_g the hand may arrive with, in order of
+    # preference: each candidate gets the first that keeps every link above the table and clear of
+    # the object at the pre-grasp and at the grasp. The demonstrated opening first; wider ones for a
+    # thin object between the fingers (a 3 cm tube leaves a millimetre at the demonstrated one, less
+    # than the localisation error); narrower ones under a low object, down to 0 (the hand arrives at
+    # its contact configuration).
+    arrival_openings: list[float] = dataclasses.field(default_factory=lambda: [1.0, 1.5, 2.0, 0.75, 0.5, 0.25, 0.0])
     # Depth (m) a probe may press into the object for free: a demonstrated grip presses its fingers in
     # by about this much (point contact), and the probes approximate the links' shapes to a
     # millimetre or so. (The table has no such tolerance.)
@@ -73,7 +76,7 @@ class OptimiseConfig:
     # (The table at the pre-grasp is arrival_openings' business.)
     approach_weight: float = 0.0
     # Depth (m) the open hand may graze the object by at the pre-grasp, as refine.approach_penetration.
-    approach_tolerance: float = 0.001
+    approach_tolerance: float = 0.002
 
 
 class LinkProbes:
@@ -245,27 +248,38 @@ def table_depth(problem: Problem, X_WH: np.ndarray, q: np.ndarray) -> np.ndarray
     return problem.scorer(X_WH, problem.kin.full_joints(q), problem.config.table_z, densities=False, table_only=True)[2]
 
 
-def arrival_openings(problem: Problem, X_WH: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Returns (n,) the widest of config.arrival_openings with which each candidate's hand, opened by
-    that fraction of the demonstrated h_t - h_g, keeps every link above the table at the grasp wrist
-    pose and at the pre-grasp; NaN where even its contact configuration q is below the table."""
+def arrival_openings(problem: Problem, X_WH: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Returns (opening (n,), clear (n,) bool) of candidates X_WH (n, 4, 4), q (n, D): the first of
+    config.arrival_openings with which each candidate's hand, opened by that fraction of the
+    demonstrated h_t - h_g, keeps every link above the table and out of the object (beyond the
+    approach's tolerance) at the pre-grasp and at the grasp wrist pose. Where no opening is clear of
+    the object, the first clear of the table and `clear` False; NaN where even the contact
+    configuration q is below the table."""
     cfg = problem.config
-    out = np.full(len(q), np.nan)
-    clear = table_depth(problem, X_WH, q) <= 0.0
+    n = len(q)
+    out, clear = np.full(n, np.nan), np.zeros(n, bool)
+    above = table_depth(problem, X_WH, q) <= 0.0
     if problem.approach is None:
-        out[clear] = 0.0
-        return out
+        out[above] = 0.0
+        return out, above.copy()
     X_gt, opening = problem.approach
     X_pre = X_WH @ X_gt
-    for o in sorted(cfg.arrival_openings, reverse=True):
-        todo = clear & np.isnan(out)
+    for o in cfg.arrival_openings:
+        todo = above & ~clear
         if not todo.any():
             break
-        q_o = problem.kin.clamp(q[todo] + o * opening)
-        ok = (table_depth(problem, X_WH[todo], q_o) <= 0.0) & (table_depth(problem, X_pre[todo], q_o) <= 0.0)
-        idx = np.nonzero(todo)[0][ok]
-        out[idx] = o
-    return out
+        idx = np.nonzero(todo)[0]
+        full = problem.kin.full_joints(problem.kin.clamp(q[idx] + o * opening))
+        ok = np.ones(len(idx), bool)
+        for X in (X_WH[idx], X_pre[idx]):
+            _, into, below = problem.scorer(X, full, cfg.table_z, densities=False)
+            off_table = below <= 0.0
+            first = np.isnan(out[idx]) & off_table & ok
+            out[idx[first]] = o
+            ok &= off_table & (into <= 0.0)
+        clear[idx[ok]] = True
+        out[idx[ok]] = o
+    return out, clear
 
 
 def penetration(problem: Problem, X_WL: np.ndarray) -> np.ndarray:

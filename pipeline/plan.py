@@ -54,6 +54,8 @@ class PlanResult:
     features: object = None
     query: dict | None = None
     openings: np.ndarray | None = None
+    # Whether each candidate's hand arrives clear of the object at its opening (k,).
+    clear: np.ndarray | None = None
     # The holdability of the assessed cluster representatives (pipeline.grasp_quality.Holdability),
     # in the order of `clusters`' first entries; None when not assessed.
     holdability: object = None
@@ -101,9 +103,9 @@ def plan(learned, points: np.ndarray, normals: np.ndarray, scenario, rng: np.ran
     problem = make_problem(learned, features, query, cfg, rng)
     X, q, s, per_link = optimise(problem, rng, progress)
     # No candidate with a link below the table, closed or as open as it arrives.
-    openings = arrival_openings(problem, X, q)
+    openings, clear = arrival_openings(problem, X, q)
     keep = np.isfinite(openings)
-    X, q, s, per_link, openings = X[keep], q[keep], s[keep], per_link[keep], openings[keep]
+    X, q, s, per_link, openings, clear = X[keep], q[keep], s[keep], per_link[keep], openings[keep], clear[keep]
     t["optimise_s"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     clusters = cluster(X, q, s)
@@ -116,11 +118,14 @@ def plan(learned, points: np.ndarray, normals: np.ndarray, scenario, rng: np.ran
         reps = np.array([c["representative"] for c in head])
         fingers = grip_fingers(learned, problem.kin.hand)
         holdability = assess(problem, X[reps], q[reps], fingers, cfg.hold)
-        order = rank_by_holding(s[reps], holdability, min(2, len(fingers))) if cfg.hold.rank else np.arange(len(reps))
+        reach = min(2, len(fingers))
+        order = rank_by_holding(s[reps], holdability, reach, clear[reps]) if cfg.hold.rank else np.arange(len(reps))
         clusters = [head[i] for i in order] + tail
         holdability = _reordered(holdability, order)
         t["hold_s"] = time.perf_counter() - t0
-    return PlanResult(X, q, s, per_link, problem.links, clusters, t, features, query, openings, holdability, problem)
+    return PlanResult(
+        X, q, s, per_link, problem.links, clusters, t, features, query, openings, clear, holdability, problem
+    )
 
 
 def grip_fingers(learned, hand) -> list[str]:

@@ -24,11 +24,12 @@ class RefineConfig:
     # optimiser allows).
     table_penetration: float = 0.003
     # Depth (m) the open hand may press into the object at the grasp and graze it at the pre-grasp and
-    # on the approach: the fingers close until they touch, so the hand need not arrive in contact,
-    # and a thumb that grazes a light glass on its way in knocks it over (measured: 4 mm on the
-    # approach pushed the water glass 0.55 m).
-    grasp_penetration: float = 0.002
-    approach_penetration: float = 0.001
+    # on the approach: the fingers close until they touch, so the hand need not arrive in contact.
+    # A trade, measured: at 4 mm on the approach a thumb knocked the water glass over; at 1 mm the
+    # thin tablet tube's own pinch was refused (its fingers pass a millimetre from it, less than the
+    # localisation error); at 2 mm (3 at the grasp) both lift 3/3.
+    grasp_penetration: float = 0.003
+    approach_penetration: float = 0.002
     # Wrist poses checked (and solved) along the approach, pre-grasp and grasp excluded.
     approach_samples: int = 3
     # Joint-space samples checked on the way from home to the pre-grasp.
@@ -36,10 +37,10 @@ class RefineConfig:
     # Height (m) of the via point above the pre-grasp when the direct path collides.
     via_height: float = 0.15
     # How open the hand arrives, as fractions of the demonstrated opening h_t - h_g, tried in turn
-    # (from the candidate's own, chosen by the optimiser so that no link goes below the table, down
-    # to these) while the open hand collides: arriving at the contact configuration itself (0) is
-    # the last resort.
-    openings: list[float] = dataclasses.field(default_factory=lambda: [1.0, 0.5, 0.0])
+    # while the open hand collides, after the candidate's own (the optimiser's choice: no link below
+    # the table, clear of the object as its probes see it): wider, then narrower, down to arriving
+    # at the contact configuration itself (0).
+    openings: list[float] = dataclasses.field(default_factory=lambda: [1.0, 1.5, 2.0, 0.5, 0.0])
     # Random restarts of each inverse-kinematics solve after the seeded one (they cost time only when a
     # solve fails: at 2, lift poses the arm reaches from elsewhere were refused as unreachable).
     ik_restarts: int = 5
@@ -81,6 +82,74 @@ class Refined:
         return "no feasible candidate"
 
 
+class FreeHand:
+    """The hand alone, its base a free body, with the table and the object (at X_WO, or a static
+    model), for the collision queries of the hand that do not depend on the arm: at a given wrist
+    pose, no inverse kinematics is needed to know whether the open hand hits the object or the table.
+    The hand's pairs are those physics collides (its fingers against each other included)."""
+
+    def __init__(self, hand, object_model: str, X_WO: np.ndarray | None):
+        from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+        from pydrake.systems.framework import DiagramBuilder
+
+        from pipeline.paths import make_parser
+
+        builder = DiagramBuilder()
+        plant, self.scene_graph = AddMultibodyPlant(MultibodyPlantConfig(time_step=0.0), builder)
+        parser = make_parser(plant)
+        (table,) = parser.AddModels(url="package://grasp_transfer_sdf/table.sdf")
+        plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("table_top", table))
+        (self.model,) = parser.AddModels(url=hand.model_url)
+        if object_model.lstrip().startswith("<"):
+            (obj,) = parser.AddModelsFromString(object_model, "sdf")
+        else:
+            (obj,) = parser.AddModels(url=object_model) if "://" in object_model else parser.AddModels(object_model)
+        bodies = plant.GetBodyIndices(obj)
+        if X_WO is not None:
+            plant.WeldFrames(plant.world_frame(), plant.get_body(bodies[0]).body_frame(), RigidTransform(X_WO))
+        plant.Finalize()
+        self.plant, self.hand = plant, hand
+        self.diagram = builder.Build()
+        self.context = self.diagram.CreateDefaultContext()
+        self.base = plant.GetBodyByName(hand.base_link, self.model)
+        inspector = self.scene_graph.model_inspector()
+        self.group = {}
+        for gid in inspector.GetAllGeometryIds():
+            body = plant.GetBodyFromFrameId(inspector.GetFrameId(gid))
+            if body is None:
+                continue
+            self.group[gid] = {self.model: "hand", table: "table", obj: "object"}.get(body.model_instance())
+        self.joints = {n: plant.GetJointByName(n, self.model) for n in hand.joint_values(hand.preshape_vector())}
+        self.limits = {n: (j.position_lower_limits()[0], j.position_upper_limits()[0]) for n, j in self.joints.items()}
+
+    def distances(self, X_WH: np.ndarray, q_hand: np.ndarray, max_distance: float = 0.01) -> dict:
+        """{(group, group): smallest signed distance (m)} of the hand's pairs (with the object, the
+        table and itself) within max_distance, the hand's base at X_WH (4, 4), its joints q_hand."""
+        context = self.plant.GetMyMutableContextFromRoot(self.context)
+        self.plant.SetFreeBodyPose(context, self.base, RigidTransform(np.asarray(X_WH)))
+        for name, value in self.hand.joint_values(q_hand).items():
+            self.joints[name].set_angle(context, float(np.clip(value, *self.limits[name])))
+        query = self.plant.get_geometry_query_input_port().Eval(context)
+        out = {}
+        for pair in query.ComputeSignedDistancePairwiseClosestPoints(max_distance):
+            a, b = self.group.get(pair.id_A), self.group.get(pair.id_B)
+            if "hand" not in (a, b) or a is None or b is None:
+                continue
+            key = tuple(sorted((a, b)))
+            out[key] = min(out.get(key, np.inf), pair.distance)
+        return out
+
+    def violation(self, X_WH, q_hand, penetration: float, table_penetration: float) -> str | None:
+        """None when the hand at X_WH with joints q_hand presses into the object by at most
+        `penetration`, into the table by at most table_penetration, its fingers into each other by
+        at most `penetration`; else "collision (hand-<group>)"."""
+        for (a, b), d in self.distances(X_WH, q_hand).items():
+            limit = -table_penetration if "table" in (a, b) else -penetration
+            if d < limit - 1e-4:
+                return f"collision ({a}-{b})"
+        return None
+
+
 class Workcell:
     """The robot, the table and the object at X_WO in one continuous plant with SceneGraph, for
     collision queries and inverse kinematics with minimum-distance constraints.
@@ -108,6 +177,7 @@ class Workcell:
         self.station = station
         self.plant = plant = station.plant
         self.diagram = builder.Build()
+        self.free_hand = FreeHand(station.hand, object_model, X_WO)
         inspector = station.scene_graph.model_inspector()
         owner = {station.arm_model: "arm", station.hand_model: "hand", station.objects["object"]: "object"}
         if station.table_model is not None:
@@ -297,6 +367,19 @@ def _motion_for(workcell, cfg: RefineConfig, motion, X_WH, q, X_pre, q_open, fin
 
     home = np.asarray(workcell.station.arm.home, float)
     restarts = cfg.ik_restarts
+    # The hand where it arrives, at the grasp and at the pre-grasp and along the approach, does not
+    # depend on the arm: checked first, with no inverse kinematics.
+    free = workcell.free_hand
+    why = free.violation(X_WH, q_open, cfg.grasp_penetration, cfg.table_penetration)
+    if why is not None:
+        return None, why + " at the grasp"
+    why = free.violation(X_pre, q_open, cfg.approach_penetration, cfg.table_penetration)
+    if why is not None:
+        return None, why + " at the pre-grasp"
+    for X in interpolate_poses(X_pre, X_WH, cfg.approach_samples):
+        why = free.violation(X, q_open, cfg.approach_penetration, cfg.table_penetration)
+        if why is not None:
+            return None, why + " on the approach"
     # Reachability first, so that an unreachable pose says so (and not "collision").
     q_grasp = workcell.solve_ik(X_WH, q_open, home, None, restarts=restarts, rng=rng)
     if q_grasp is None:
@@ -364,7 +447,10 @@ def _motion_for(workcell, cfg: RefineConfig, motion, X_WH, q, X_pre, q_open, fin
         ):
             return None, "collision on the path from home"
         way = [home, q_via, q_pre]
-    plan = grasp_plan(way, approach, q_grasp, q_lift, q_open, q, fingers, motion, workcell.velocity_limits)
+    plan = grasp_plan(
+        way, approach, q_grasp, q_lift, q_open, q, fingers, motion, workcell.velocity_limits,
+        workcell.station.hand.closing.speed,
+    )  # fmt: skip
     # The drives follow a spline through the knots, not straight lines between them: the path that
     # is executed is the one checked, from home to the pre-grasp, densely in time.
     t_pre = plan.knots[plan.i_pre][0]
@@ -415,7 +501,7 @@ def refine(
         X_pre, q_open = grasp_motion_of(demo, kin.hand, kin, X_WH, q)
         # A hand opened as wide as the demonstration's may not fit where this grasp is (fingers
         # through the table under a low object): then it arrives less open.
-        openings = [first, *(o for o in cfg.openings if o < first - 1e-9)]
+        openings = [first, *(o for o in cfg.openings if abs(o - first) > 1e-9)]
         for opening in openings:
             q_arrive = kin.clamp((q + opening * (q_open - q))[None])[0]
             plan, why = _motion_for(workcell, cfg, motion, X_WH, q, X_pre, q_arrive, fingers, rng)

@@ -196,7 +196,7 @@ def execute_grasp(
     fingers = motion.fingers or list(hand.closing.fingers)
     plan = grasp_plan(
         [q_pre], [], q_grasp, q_lift, motion.q_open, motion.q_contact, fingers, scenario.motion,
-        workcell.velocity_limits, motion.closing_speed,
+        workcell.velocity_limits, motion.closing_speed or hand.closing.speed,
     )  # fmt: skip
     execution = execute_plan(scenario, object_model, X_WO, plan, meshcat, record, **kwargs)
     execution.q_arm_pre, execution.q_arm_grasp = q_pre, q_grasp

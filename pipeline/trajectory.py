@@ -22,17 +22,19 @@ class MotionConfig:
     settle_s: float = 0.3
     # Seconds of the approach from the pre-grasp to the grasp.
     approach_s: float = 1.0
-    # Seconds of the closing stage (every finger closes until contact stops it: at 1 rad/s, through
-    # the arrival opening and on past the contact configuration) and of the squeeze that follows it,
-    # a stage of its own.
+    # Seconds of the closing stage at most (every finger closes until contact stops it, through the
+    # arrival opening and on past the contact configuration: a plan's stage lasts as long as its
+    # longest path to the contact configuration plus close_past rad takes at the closing speed) and
+    # of the squeeze that follows it, a stage of its own.
     close_s: float = 2.0
+    close_past: float = 0.6
     squeeze_s: float = 0.5
     # The lift of the wrist after the squeeze (m), its least duration (s), and the hold (s).
     lift_m: float = 0.25
     lift_s: float = 2.0
     hold_s: float = 2.0
     # The arm moves at most this fraction of its joint velocity limits between knots.
-    velocity_fraction: float = 0.25
+    velocity_fraction: float = 0.5
 
 
 @dataclasses.dataclass
@@ -135,7 +137,11 @@ def grasp_plan(
         knots.append((t, q_k, q_open))
         prev = q_k
     t_close = t
-    t_squeeze = t_close + cfg.close_s
+    close_s = cfg.close_s
+    if q_contact is not None and closing_speed is not None:
+        longest = float(np.max(np.abs(np.asarray(q_contact) - q_open), initial=0.0)) * np.sqrt(3)
+        close_s = min(cfg.close_s, 0.1 + (longest + cfg.close_past) / closing_speed)
+    t_squeeze = t_close + close_s
     t_squeezed = t_squeeze + cfg.squeeze_s
     # From t_close the hand's set-points come from its closing controller; these knot values only
     # keep the spline's shape.
@@ -157,13 +163,21 @@ def grasp_plan(
     return JointPlan(knots=knots, t_close=t_close, t_closed=t_squeezed, t_lifted=t_lifted, closing=closing, i_pre=i_pre)
 
 
-def from_pregrasp(plan: JointPlan, hold_s: float, settle_s: float = 0.2) -> JointPlan:
+def from_pregrasp(plan: JointPlan, hold_s: float, settle_s: float = 0.2, lift: tuple | None = None) -> JointPlan:
     """Returns the plan starting at its pre-grasp (after settle_s at rest there), ending hold_s after
-    the lift: the part of a grasp that involves the object."""
+    the lift: the part of a grasp that involves the object. lift: (fraction, seconds), a shorter lift
+    (the arm's joints that far from the grasp's towards the lift's, in that time)."""
     shift = plan.knots[plan.i_pre][0] - settle_s
     t_pre, q_arm, q_hand = plan.knots[plan.i_pre]
     knots = [(0.0, q_arm, q_hand)] + [(t - shift, a, h) for t, a, h in plan.knots[plan.i_pre :]]
-    knots[-1] = (plan.t_lifted - shift + hold_s, knots[-1][1], knots[-1][2])
+    t_lifted = plan.t_lifted - shift
+    if lift is not None:
+        fraction, seconds = lift
+        t_closed = plan.t_closed - shift
+        q_grasp, q_lift = knots[-3][1], knots[-2][1]
+        t_lifted = t_closed + seconds
+        knots[-2] = (t_lifted, q_grasp + fraction * (q_lift - q_grasp), knots[-2][2])
+    knots[-1] = (t_lifted + hold_s, knots[-2][1], knots[-1][2])
     closing = None
     if plan.closing is not None:
         c = plan.closing
@@ -174,7 +188,7 @@ def from_pregrasp(plan: JointPlan, hold_s: float, settle_s: float = 0.2) -> Join
         knots=knots,
         t_close=plan.t_close - shift,
         t_closed=plan.t_closed - shift,
-        t_lifted=plan.t_lifted - shift,
+        t_lifted=t_lifted,
         closing=closing,
         i_pre=1,
     )

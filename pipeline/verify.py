@@ -27,9 +27,11 @@ class VerifyConfig:
     friction: float = 0.5
     # Convex parts of the perceived surface (k-means clusters of its inside voxels).
     parts: int = 24
-    # The verification's hold after the lift (s): shorter than the judge's, the grasp either held
-    # through the lift or it did not.
-    hold_s: float = 0.5
+    # The verification's lift (m, over lift_s) and hold (s): shorter than the judge's; the grasp
+    # either comes up with the hand or it does not.
+    lift_m: float = 0.10
+    lift_s: float = 1.0
+    hold_s: float = 0.3
 
 
 def _hull(points: np.ndarray):
@@ -121,11 +123,15 @@ def verify(scenario, plans: list, scorer, p_WO: np.ndarray, partial: bool, rng: 
         if sdf is None:
             return None, results
         sim = dataclasses.replace(scenario.simulation, object_friction=cfg.friction)
-        motion = dataclasses.replace(scenario.motion, hold_s=cfg.hold_s)
-        nominal = dataclasses.replace(scenario, simulation=sim, motion=motion)
+        # Lifted lift_m, it must end at least that high less the judge's allowance (0.25 - 0.20 m).
+        judge = scenario.evaluation
+        allowance = scenario.motion.lift_m - judge.success_height_m
+        evaluation = dataclasses.replace(judge, success_height_m=max(0.01, cfg.lift_m - allowance))
+        nominal = dataclasses.replace(scenario, simulation=sim, evaluation=evaluation)
         for k, plan in enumerate(plans):
             try:
-                r = execute_plan(nominal, sdf, np.eye(4), from_pregrasp(plan, cfg.hold_s), record=False).result
+                short = from_pregrasp(plan, cfg.hold_s, lift=(cfg.lift_m / scenario.motion.lift_m, cfg.lift_s))
+                r = execute_plan(nominal, sdf, np.eye(4), short, record=False).result
             except RuntimeError:
                 # A simulation that fails on a model made from a cloud says nothing of the grasp.
                 continue

@@ -184,11 +184,13 @@ def test_holdability_ranks_the_clusters_that_hold_first(glass_plan):
     _, _, result = glass_plan
     h = result.holdability
     assert h is not None and len(h.holds) >= 5
-    ok = h.holds & np.array([len(r) >= 2 for r in h.reached])
-    # Those that hold come first: once one does not, none after it does.
+    holds = h.holds & np.array([len(r) >= 2 for r in h.reached])
+    reps = [c["representative"] for c in result.clusters[: len(h.holds)]]
+    ok = holds & result.clear[reps]
+    # Those that hold and arrive clear come first: once one does not, none after it does.
     if ok.any() and not ok.all():
         assert not ok[np.argmin(ok) :].any()
-    assert ok[0], (h.margin[:5], h.reached[:5])
+    assert ok[0], (h.margin[:5], h.reached[:5], result.clear[reps][:5])
 
 
 @pytest.mark.slow
