@@ -282,7 +282,7 @@ def run_trial_detailed(
 
         t0 = time.perf_counter()
         options = [(refined.cluster, refined.plan, refined.X_WH, refined.opening), *refined.alternatives]
-        k, _ = verify(scenario, [o[1] for o in options], result.problem.scorer, p, partial, rng)
+        k, _ = verify(scenario, [o[1] for o in options], result.problem.scorer.grid, p, partial, rng)
         verify_s = time.perf_counter() - t0
         verified = k is not None
         if k:

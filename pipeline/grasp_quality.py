@@ -34,8 +34,8 @@ class HoldConfig:
     candidates: int = 30
     # The planner's nominal friction of the object; the wrench space uses half of it.
     friction: float = 0.6
-    # Nominal density (kg/m^3) that gives the object a mass from the volume the planner perceived.
-    density: float = 600.0
+    # Nominal density (kg/m^3) that gives the object a mass from its cloud's convex hull.
+    density: float = 400.0
     # The push the grasp must resist beyond gravity, m/s^2 times the nominal mass, along +-x, +-y,
     # +-z: the disturbance test's (pipeline.judge).
     disturbance_accel: float = 10.0
@@ -74,36 +74,14 @@ class Holdability:
         return self.capacity.min(axis=1) / self.needed
 
 
-def signed_distance(scorer, p: np.ndarray) -> np.ndarray:
-    """Trilinear signed distance (m, positive outside) of the scorer's voxel field at points p (..., 3);
-    +inf outside the field. The vectorised twin of pipeline._compiled._sdf_at."""
-    shape = p.shape[:-1]
-    p = p.reshape(-1, 3)
-    f = (p - scorer.s_origin) / scorer.s_h
-    i = np.floor(f).astype(np.int64)
-    dims = scorer.s_dims
-    inside = np.all((i >= 0) & (i < dims - 1), axis=1)
-    out = np.full(len(p), np.inf)
-    if inside.any():
-        i, t = i[inside], f[inside] - i[inside]
-        ny, nz = dims[1], dims[2]
-        v = scorer.s_val
-        base = (i[:, 0] * ny + i[:, 1]) * nz + i[:, 2]
-        acc = np.zeros(len(base))
-        for dx in (0, 1):
-            wx = t[:, 0] if dx else 1 - t[:, 0]
-            for dy in (0, 1):
-                wy = t[:, 1] if dy else 1 - t[:, 1]
-                for dz in (0, 1):
-                    wz = t[:, 2] if dz else 1 - t[:, 2]
-                    acc += wx * wy * wz * v[base + dx * ny * nz + dy * nz + dz]
-        out[inside] = acc
-    return out.reshape(shape)
+def perceived_mass(p_WO: np.ndarray, density: float) -> float:
+    """The object's nominal mass (kg): the volume of its cloud's convex hull times `density`."""
+    from scipy.spatial import ConvexHull
 
-
-def perceived_mass(scorer, density: float) -> float:
-    """The object's nominal mass (kg): the volume inside its perceived surface times `density`."""
-    return float((scorer.s_val < 0).sum() * scorer.s_h**3 * density)
+    try:
+        return float(ConvexHull(p_WO).volume * density)
+    except Exception:  # a flat or degenerate cloud
+        return 0.0
 
 
 def _cone_forces(n_out, mu, edges):
@@ -169,7 +147,7 @@ def assess(problem, X_WH: np.ndarray, q: np.ndarray, fingers: list[str], config:
     hand = kin.hand
     n = len(q)
     tree = cKDTree(problem.p_WO)
-    mass = perceived_mass(scorer, config.density)
+    mass = perceived_mass(problem.p_WO, config.density)
     needed = mass * (9.81 + config.disturbance_accel)
     mu = 0.5 * config.friction
     closing = hand.closing
@@ -197,7 +175,7 @@ def assess(problem, X_WH: np.ndarray, q: np.ndarray, fingers: list[str], config:
             R, t = X[:, :, li, :3, :3], X[:, :, li, :3, 3]
             pl = np.einsum("nsij,kj->nski", R, probes.centres[li]) + t[:, :, None, :]  # (n, S, k, 3)
             pts.append(pl)
-            gaps.append(signed_distance(scorer, pl) - probes.radii[li])
+            gaps.append(scorer.grid(pl) - probes.radii[li])
         pts, gaps = np.concatenate(pts, axis=2), np.concatenate(gaps, axis=2)  # (n, S, K, 3), (n, S, K)
         touch = gaps.min(axis=2) <= 0.0
         root = X[:, 0, links[0], :3, 3]
@@ -213,7 +191,7 @@ def assess(problem, X_WH: np.ndarray, q: np.ndarray, fingers: list[str], config:
     if palm is not None and len(probes.centres[palm]):
         X = kin.links(X_WH, q)[:, palm]
         pts = np.einsum("nij,kj->nki", X[:, :3, :3], probes.centres[palm]) + X[:, None, :3, 3]
-        g = signed_distance(scorer, pts) - probes.radii[palm]
+        g = scorer.grid(pts) - probes.radii[palm]
         for i in np.nonzero(g.min(axis=1) <= config.palm_reach)[0]:
             p_c, n_c = _patch(tree, problem.p_WO, problem.n_WO, pts[i][g[i] <= config.palm_reach], config.patch_spacing)
             contacts[i].append(("palm", p_c, n_c, config.palm_force))

@@ -144,6 +144,79 @@ class Problem:
         self.scorer = CompiledScorer(self)
 
 
+@dataclasses.dataclass
+class SignedDistanceGrid:
+    """An object's signed distance (m, positive outside) from its cloud, on a voxel grid: values
+    (prod(dims),) at origin + h * (i, j, k), flattened with k fastest."""
+
+    origin: np.ndarray
+    h: float
+    dims: np.ndarray
+    values: np.ndarray
+
+    @classmethod
+    def from_cloud(cls, p_WO: np.ndarray, n_WO: np.ndarray, reach: float, h: float) -> "SignedDistanceGrid":
+        """The signed distance of a cloud (m, 3) with outward normals: the distance to the nearest
+        point, negative where it lies behind that point's tangent plane, computed within `reach` of
+        the cloud; nodes beyond it read +reach if connected to the grid's border without crossing the
+        band near the cloud (outside), -reach otherwise (the depths of a solid)."""
+        from scipy import ndimage
+        from scipy.spatial import cKDTree
+
+        lo = p_WO.min(axis=0) - reach
+        dims = np.ceil((p_WO.max(axis=0) + reach - lo) / h).astype(np.int64) + 1
+        axes = [lo[k] + h * np.arange(dims[k]) for k in range(3)]
+        nodes = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
+        # Distances only within the reach (a bounded search is twice as fast).
+        dist, nearest = cKDTree(p_WO).query(nodes, workers=-1, distance_upper_bound=reach)
+        near = np.isfinite(dist)
+        k = np.where(near, nearest, 0)
+        along = np.einsum("ij,ij->i", nodes - p_WO[k], n_WO[k])
+        # The distance to the nearest point, inside where that point's normal faces away. A point off
+        # to the side of its nearest point's tangent plane (|along| well below the distance) lies
+        # beyond a convex edge, such as a glass's rim seen from above: outside, whatever the sign.
+        value = np.where(along < -0.5 * dist, -dist, dist)
+        far = ~near.reshape(dims)
+        labels, _ = ndimage.label(far)
+        border = np.unique(np.concatenate([
+            labels[[0, -1]].ravel(), labels[:, [0, -1]].ravel(), labels[:, :, [0, -1]].ravel()
+        ]))  # fmt: skip
+        outside = np.isin(labels, border[border > 0]).ravel()
+        value[~near] = np.where(outside[~near], reach, -reach)
+        return cls(lo, float(h), dims, value)
+
+    def inside_centres(self) -> np.ndarray:
+        """(k, 3) the centres of the voxels inside the surface."""
+        idx = np.nonzero(self.values < 0)[0]
+        d = self.dims
+        ijk = np.stack([idx // (d[1] * d[2]), (idx // d[2]) % d[1], idx % d[2]], axis=1)
+        return self.origin + self.h * ijk
+
+    def __call__(self, p: np.ndarray) -> np.ndarray:
+        """Trilinear signed distance at points p (..., 3); +inf outside the grid. The vectorised twin
+        of pipeline._compiled._sdf_at."""
+        shape = p.shape[:-1]
+        p = p.reshape(-1, 3)
+        f = (p - self.origin) / self.h
+        i = np.floor(f).astype(np.int64)
+        inside = np.all((i >= 0) & (i < self.dims - 1), axis=1)
+        out = np.full(len(p), np.inf)
+        if inside.any():
+            i, t = i[inside], f[inside] - i[inside]
+            ny, nz = self.dims[1], self.dims[2]
+            base = (i[:, 0] * ny + i[:, 1]) * nz + i[:, 2]
+            acc = np.zeros(len(base))
+            for dx in (0, 1):
+                wx = t[:, 0] if dx else 1 - t[:, 0]
+                for dy in (0, 1):
+                    wy = t[:, 1] if dy else 1 - t[:, 1]
+                    for dz in (0, 1):
+                        wz = t[:, 2] if dz else 1 - t[:, 2]
+                        acc += wx * wy * wz * self.values[base + dx * ny * nz + dy * nz + dz]
+            out[inside] = acc
+        return out.reshape(shape)
+
+
 class CompiledScorer:
     """The tables the fused compiled score (pipeline._compiled.score_batch) reads, packed once per problem.
 
@@ -155,9 +228,6 @@ class CompiledScorer:
     """
 
     def __init__(self, problem: "Problem", cell_fraction: float = 0.5, sdf_spacing: float = 0.0025):
-        from scipy import ndimage
-        from scipy.spatial import cKDTree
-
         kin = problem.kin
         self.parent, self.column, self.A = kin.tables
         self.link_body = np.asarray(kin.link_indices[problem.link_index], np.int64)
@@ -174,33 +244,16 @@ class CompiledScorer:
         self.probe_r = np.maximum(self.probe_r_table - problem.config.penetration_tolerance, 0.0)
         # At the pre-grasp the hand may graze the object as much as the refinement lets it.
         self.probe_r_approach = np.maximum(np.concatenate(r) - problem.config.approach_tolerance, 0.0)
-        # The object's signed distance on a voxel grid.
-        h = sdf_spacing
-        reach = float(self.probe_r.max(initial=0.0)) + 2 * h
-        lo = problem.p_WO.min(axis=0) - reach
-        self.s_dims = np.ceil((problem.p_WO.max(axis=0) + reach - lo) / h).astype(np.int64) + 1
-        axes = [lo[k] + h * np.arange(self.s_dims[k]) for k in range(3)]
-        nodes = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
-        # Distances only within the reach (a bounded search is twice as fast); the nodes beyond it
-        # are outside if connected to the grid's border without crossing the band near the cloud,
-        # inside otherwise (the depths of a solid), and read +-reach, all a probe needs.
-        dist, nearest = cKDTree(problem.p_WO).query(nodes, workers=-1, distance_upper_bound=reach)
-        near = np.isfinite(dist)
-        k = np.where(near, nearest, 0)
-        along = np.einsum("ij,ij->i", nodes - problem.p_WO[k], problem.n_WO[k])
-        # The distance to the nearest point, inside where that point's normal faces away. A point off
-        # to the side of its nearest point's tangent plane (|along| well below the distance) lies
-        # beyond a convex edge, such as a glass's rim seen from above: outside, whatever the sign.
-        value = np.where(along < -0.5 * dist, -dist, dist)
-        far = ~near.reshape(self.s_dims)
-        labels, _ = ndimage.label(far)
-        border = np.unique(np.concatenate([
-            labels[[0, -1]].ravel(), labels[:, [0, -1]].ravel(), labels[:, :, [0, -1]].ravel()
-        ]))  # fmt: skip
-        outside = np.isin(labels, border[border > 0]).ravel()
-        value[~near] = np.where(outside[~near], reach, -reach)
-        self.s_val = value
-        self.s_origin, self.s_h = lo, h
+        # The object's signed distance on a voxel grid, reaching a probe radius and two voxels beyond
+        # the cloud.
+        reach = float(self.probe_r.max(initial=0.0)) + 2 * sdf_spacing
+        self.grid = SignedDistanceGrid.from_cloud(problem.p_WO, problem.n_WO, reach, sdf_spacing)
+        self.s_origin, self.s_h, self.s_dims, self.s_val = (
+            self.grid.origin,
+            self.grid.h,
+            self.grid.dims,
+            self.grid.values,
+        )
 
     def signed_distance(self, p: np.ndarray) -> np.ndarray:
         """Returns the interpolated signed distance (n,) at points p (n, 3); +inf outside the grid."""

@@ -46,10 +46,10 @@ def _hull(points: np.ndarray):
     return hull if hull.volume > 1e-9 else None
 
 
-def perceived_parts(scorer, p_WO: np.ndarray, partial: bool, n_parts: int, rng: np.random.Generator) -> list:
+def perceived_parts(grid, p_WO: np.ndarray, partial: bool, n_parts: int, rng: np.random.Generator) -> list:
     """Convex trimeshes (world frame) of the object as perceived: k-means clusters of the inside
-    voxels of the scorer's signed distance, each by its convex hull; for a partial cloud, the convex
-    hull of the points and their shadow on the table (z = 0)."""
+    voxels of its signed-distance grid (pipeline.optimise.SignedDistanceGrid), each by its convex
+    hull; for a partial cloud, the convex hull of the points and their shadow on the table (z = 0)."""
     from scipy.cluster.vq import kmeans2
 
     if partial:
@@ -57,15 +57,11 @@ def perceived_parts(scorer, p_WO: np.ndarray, partial: bool, n_parts: int, rng: 
         floor[:, 2] = 0.0
         hull = _hull(np.vstack([p_WO, floor]))
         return [hull] if hull is not None else []
-    dims, h = scorer.s_dims, scorer.s_h
-    inside = np.nonzero(scorer.s_val < 0)[0]
-    if len(inside) < 8:
-        return []
-    iz = inside % dims[2]
-    iy = (inside // dims[2]) % dims[1]
-    ix = inside // (dims[1] * dims[2])
-    centres = scorer.s_origin + h * np.stack([ix, iy, iz], axis=1)
+    h = grid.h
+    centres = grid.inside_centres()
     centres = centres[centres[:, 2] >= 0.5 * h]  # nothing below the table top
+    if len(centres) < 8:
+        return []
     k = int(min(n_parts, max(1, len(centres) // 20)))
     _, label = kmeans2(centres, k, seed=rng, minit="++")
     # Each voxel stands for a cube: its corners make the hull cover the surface, not only the centres.
@@ -84,14 +80,14 @@ def perceived_parts(scorer, p_WO: np.ndarray, partial: bool, n_parts: int, rng: 
 
 
 def perceived_object(
-    scorer, p_WO: np.ndarray, partial: bool, config: VerifyConfig, folder: Path, rng: np.random.Generator
+    grid, p_WO: np.ndarray, partial: bool, config: VerifyConfig, folder: Path, rng: np.random.Generator
 ) -> str | None:
     """Writes the perceived object (its convex parts and an SDF of one free body whose frame is the
     world's, so that it starts where it was perceived) into `folder`; returns the SDF file's path,
     or None when nothing solid was perceived."""
     from pipeline.objects import object_sdf
 
-    parts = perceived_parts(scorer, p_WO, partial, config.parts, rng)
+    parts = perceived_parts(grid, p_WO, partial, config.parts, rng)
     if not parts:
         return None
     hull = _hull(p_WO)
@@ -110,7 +106,7 @@ def perceived_object(
     return str(path)
 
 
-def verify(scenario, plans: list, scorer, p_WO: np.ndarray, partial: bool, rng: np.random.Generator):
+def verify(scenario, plans: list, grid, p_WO: np.ndarray, partial: bool, rng: np.random.Generator):
     """Simulates each JointPlan of `plans` (best first) on the perceived object; returns (index of the
     first that holds or None, [LiftResult, ...] of those simulated)."""
     from pipeline.simulate import execute_plan
@@ -119,7 +115,7 @@ def verify(scenario, plans: list, scorer, p_WO: np.ndarray, partial: bool, rng: 
     cfg = scenario.planning.verify
     results = []
     with tempfile.TemporaryDirectory(prefix="grasp-transfer-verify-") as tmp:
-        sdf = perceived_object(scorer, p_WO, partial, cfg, Path(tmp), rng)
+        sdf = perceived_object(grid, p_WO, partial, cfg, Path(tmp), rng)
         if sdf is None:
             return None, results
         sim = dataclasses.replace(scenario.simulation, object_friction=cfg.friction)

@@ -222,3 +222,37 @@ def test_training_trials_rest_the_object_as_the_demonstration_did():
         assert _placement(model, seed, rest_poses_of(model, demo, "training"))[0] == demo.object.rest_pose
         other = _placement(model, seed, rest_poses_of(model, demo, "training, other poses"))[0]
         assert other != demo.object.rest_pose
+
+
+def test_the_perceived_model_covers_the_cloud_and_keeps_a_mugs_cavity_open():
+    """Verification's model of an object is made from its cloud alone: convex parts that cover the
+    perceived surface, with a mug's cavity left open (a thumb inside the cup must find it empty), and
+    a mass from the cloud's hull."""
+    from pipeline.features import compute_features
+    from pipeline.objects import load_object, object_cloud, parts_signed_distance
+    from pipeline.optimise import SignedDistanceGrid
+    from pipeline.plan import object_pose
+    from pipeline.verify import perceived_parts
+
+    scenario = load_scenario()
+    model = load_object("mug_2")
+    X_WO = object_pose(model, scenario.planning)
+    rng = np.random.default_rng(0)
+    p, n = object_cloud(model, X_WO, rng)
+    features = compute_features(p, n, scenario.learning.features)
+    grid = SignedDistanceGrid.from_cloud(features.p, features.n, 0.015, 0.0025)
+    parts = perceived_parts(grid, features.p, False, scenario.planning.verify.parts, rng)
+    assert len(parts) >= 10
+    sd = parts_signed_distance(parts, features.p[::20])
+    assert np.percentile(sd, 95) < 0.004, np.percentile(sd, 95)  # the surface is covered
+    # The cavity: the point at mid-height farthest from the cloud (the cup's axis) is as far from
+    # every part, within a few millimetres.
+    from scipy.spatial import cKDTree
+
+    lo, hi = features.p.min(axis=0), features.p.max(axis=0)
+    grid_xy = np.stack(np.meshgrid(np.linspace(lo[0], hi[0], 30), np.linspace(lo[1], hi[1], 30)), -1).reshape(-1, 2)
+    probes = np.c_[grid_xy, np.full(len(grid_xy), 0.5 * hi[2])]
+    gap, _ = cKDTree(features.p).query(probes)
+    centre = probes[np.argmax(gap)]
+    assert gap.max() > 0.03  # the mug's cavity (4 cm wide)
+    assert parts_signed_distance(parts, centre[None])[0] > gap.max() - 0.005
