@@ -158,7 +158,12 @@ def cmd_record(args) -> int:
         )
         return 1
     save_demonstration(recorded, out)
-    print(f"recorded {recorded.name}: executed, the object ends {check.lift_m:.3f} m up; wrote {out}")
+    moved_m, moved_deg = recorded.object_motion
+    print(
+        f"recorded {recorded.name}: the object moved {1000 * moved_m:.1f} mm and {moved_deg:.1f} degrees while the "
+        f"fingers closed on it ({', '.join(recorded.grip_fingers)}); executed, the object ends {check.lift_m:.3f} m "
+        f"up; wrote {out}"
+    )
     return 0
 
 

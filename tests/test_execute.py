@@ -20,13 +20,17 @@ def rim():
 def test_full_transfer_lifts_the_novel_object(rim):
     """Learn on the glass, plan on a tea cup, refine (collision queries, IK), simulate: lifted, by physics."""
     scenario, demo, learned = rim
-    # One fixed seed (its resting pose, turn and planner draws); the pair's rate is what `evaluate`
-    # measures: seeds 0-9 on 2026-12-13, 6 of 10 lifted (this one among them).
+    # One fixed seed (its resting pose, turn, localisation error, the judge's physics and the planner's
+    # draws); the pair's rate is what `evaluate` measures.
     t = run_trial(scenario, learned, demo, "tea_cup_1", seed=2)
     assert t.split == "novel" and t.method == "transfer"
     assert t.success, (t.failure_mode, t.lift_m, t.rejections)
     assert t.lift_m >= 0.20 and len(t.fingers) >= 2
     assert t.plan_s > 0 and t.sim_s > 0
+    # The judge drew its own physics; the fingers press the cup; the disturbance test ran.
+    assert 0.5 <= t.object_friction <= 1.0 and 0.8 <= t.mass_scale <= 1.25
+    assert sum(f >= 1.0 for f in t.finger_forces_n.values()) >= 2
+    assert t.disturbances_survived is not None and t.verified is not None
 
 
 def test_object_out_of_reach_is_a_named_failure(rim):
@@ -35,7 +39,7 @@ def test_object_out_of_reach_is_a_named_failure(rim):
     scenario, demo, learned = rim
     far = dataclasses.replace(demo, object=dataclasses.replace(demo.object, xy=[2.0, 0.0]))
     t = run_trial(scenario, learned, far, "tea_cup_1", seed=0)
-    assert not t.success and t.failure_mode == "IK failure", (t.failure_mode, t.rejections)
+    assert not t.success and t.failure_mode == "unreachable", (t.failure_mode, t.rejections)
     assert t.sim_s == 0.0 and set(t.rejections) == {"unreachable"}
 
 

@@ -256,3 +256,33 @@ def test_the_perceived_model_covers_the_cloud_and_keeps_a_mugs_cavity_open():
     centre = probes[np.argmax(gap)]
     assert gap.max() > 0.03  # the mug's cavity (4 cm wide)
     assert parts_signed_distance(parts, centre[None])[0] > gap.max() - 0.005
+
+
+def test_the_plan_keeps_every_joint_within_its_velocity_limits_and_closes_before_it_lifts():
+    from pipeline.trajectory import MotionConfig, arm_path, from_pregrasp, grasp_plan
+
+    rng = np.random.default_rng(3)
+    limits = np.radians([110, 110, 128, 128, 204, 184, 184])
+    home, via, pre = (rng.uniform(-1, 1, 7) for _ in range(3))
+    approach = [pre + 0.05 * k for k in range(1, 4)]
+    grasp, lift = pre + 0.2, pre + 0.5
+    q_open, q_contact = np.zeros(15), np.full(15, 0.3)
+    cfg = MotionConfig()
+    plan = grasp_plan([home, via, pre], approach, grasp, lift, q_open, q_contact, ["thumb"], cfg, limits, 1.0)
+    t = np.array([k[0] for k in plan.knots])
+    assert (np.diff(t) >= 0).all() and plan.knots[plan.i_pre][1] is pre
+    # The spline's peak speed stays within the limits (the knots are timed at half of them).
+    path = arm_path(plan, 0.0, plan.duration, 2000)
+    speed = np.abs(np.diff(path, axis=0)) / (plan.duration / 1999)
+    assert (speed.max(axis=0) <= limits * 1.01).all(), speed.max(axis=0) / limits
+    c = plan.closing
+    assert plan.t_close == c.t_close < c.t_squeeze < c.t_squeezed == plan.t_closed < plan.t_lifted
+    # The closing stage lasts as long as the longest path at 1 rad/s, at most close_s.
+    assert c.t_squeeze - c.t_close <= cfg.close_s
+    # The arm holds still while the hand closes and squeezes.
+    still = arm_path(plan, c.t_close + 1e-6, c.t_squeezed - 1e-6, 20)
+    assert np.abs(still - grasp).max() < 1e-9
+    short = from_pregrasp(plan, 0.3, lift=(0.4, 1.0))
+    assert np.allclose(short.knots[0][1], pre) and short.closing.t_close == pytest.approx(short.t_close)
+    assert short.t_lifted - short.t_closed == pytest.approx(1.0)
+    assert np.allclose(short.knots[-1][1], grasp + 0.4 * (lift - grasp))
