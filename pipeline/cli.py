@@ -38,7 +38,7 @@ def _add_verify_arg(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--verify", type=int, metavar="K",
         help="simulate the K best feasible candidates on the object as perceived and execute the first that holds "
-        "(default: the scenario's, 3; 0: execute the best feasible candidate as it is)",
+        "(default: the scenario's, 5; 0: execute the best feasible candidate as it is)",
     )  # fmt: skip
 
 
