@@ -272,23 +272,31 @@ def run_trial_detailed(
     else:
         workcell = Workcell(scenario, str(model.sdf_path), X_seen)
     verify_cfg = scenario.planning.verify
-    want = verify_cfg.candidates if method == "transfer" else 1
-    refined = refine(workcell, candidates, demo, kin, scenario.refine, scenario.motion, rng, feasible=max(1, want))
+    refined = refine(workcell, candidates, demo, kin, scenario.refine, scenario.motion, rng)
     verify_s, verified = 0.0, None
     if method == "transfer" and verify_cfg.candidates > 0 and refined.plan is not None:
-        # Simulate the feasible candidates on the object as perceived; execute the first that holds
-        # there (or, when none does, the best-ranked one).
-        from pipeline.verify import verify
+        # Simulate the feasible candidates, best first, on the object as perceived; execute the first
+        # that holds there (or, when none of verify.candidates does, the best-ranked feasible one).
+        # Each next feasible candidate is refined only when the one before it failed.
+        from pipeline.verify import Verifier
 
         t0 = time.perf_counter()
-        options = [(refined.cluster, refined.plan, refined.X_WH, refined.opening), *refined.alternatives]
-        k, _ = verify(scenario, [o[1] for o in options], result.problem.scorer.grid, p, partial, rng)
+        first, current, tried = refined, refined, 0
+        rejected = list(refined.rejected)
+        with Verifier(scenario, result.problem.scorer.grid, p, partial, rng) as verifier:
+            while current.plan is not None and tried < verify_cfg.candidates:
+                tried += 1
+                if verifier.holds(current.plan):
+                    verified = True
+                    break
+                current = refine(
+                    workcell, candidates, demo, kin, scenario.refine, scenario.motion, rng, start=current.cluster + 1
+                )
+                rejected += current.rejected
+        chosen = current if verified else first
+        refined = dataclasses.replace(chosen, rejected=rejected if verified else first.rejected)
+        verified = bool(verified)
         verify_s = time.perf_counter() - t0
-        verified = k is not None
-        if k:
-            refined = dataclasses.replace(
-                refined, cluster=options[k][0], plan=options[k][1], X_WH=options[k][2], opening=options[k][3]
-            )
     base = dict(
         object=object_id,
         demo=demo.name,

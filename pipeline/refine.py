@@ -61,9 +61,6 @@ class Refined:
     refine_s: float = 0.0
     # The fraction of the demonstrated opening the chosen candidate's hand arrives with.
     opening: float | None = None
-    # Further feasible candidates after the chosen one, best first: [(cluster index, JointPlan,
-    # X_WH, opening), ...] (as many as refine was asked for).
-    alternatives: list = dataclasses.field(default_factory=list)
 
     @property
     def failure_mode(self) -> str | None:
@@ -481,11 +478,11 @@ def closing_fingers(demo, hand) -> list[str]:
 
 
 def refine(
-    workcell, candidates, demo, kin, cfg: RefineConfig, motion, rng: np.random.Generator, feasible: int = 1
+    workcell, candidates, demo, kin, cfg: RefineConfig, motion, rng: np.random.Generator, start: int = 0
 ) -> Refined:
-    """Walks down ranked candidates [(X_WH (4, 4), q (n_actuated,)) or (X_WH, q, opening), ...] and
-    returns the first feasible one with its JointPlan (Refined), or every rejection's reason; with
-    feasible > 1, the next feasible ones too (Refined.alternatives), up to that many in all.
+    """Walks down ranked candidates [(X_WH (4, 4), q (n_actuated,)) or (X_WH, q, opening), ...] from
+    index `start` and returns the first feasible one with its JointPlan (Refined), or every
+    rejection's reason (call again from its index + 1 for the next one).
 
     opening: the fraction of the demonstrated opening h_t - h_g the hand arrives with (the
     optimiser's choice, the largest that keeps every link above the table); narrower ones follow
@@ -493,9 +490,10 @@ def refine(
     import time
 
     t0 = time.perf_counter()
-    rejected, found = [], []
+    rejected = []
     fingers = closing_fingers(demo, kin.hand)
-    for rank, candidate in enumerate(candidates[: cfg.max_candidates]):
+    for rank in range(start, min(len(candidates), cfg.max_candidates)):
+        candidate = candidates[rank]
         X_WH, q = candidate[0], candidate[1]
         first = candidate[2] if len(candidate) > 2 else cfg.openings[0]
         X_pre, q_open = grasp_motion_of(demo, kin.hand, kin, X_WH, q)
@@ -507,17 +505,10 @@ def refine(
             plan, why = _motion_for(workcell, cfg, motion, X_WH, q, X_pre, q_arrive, fingers, rng)
             if plan is not None or not why.startswith("collision (hand-"):
                 break
-        if plan is None:
-            if not found:
-                rejected.append((rank, why))
-            continue
-        found.append((rank, plan, np.asarray(X_WH), float(opening)))
-        if len(found) >= feasible:
-            break
-    if not found:
-        return Refined(None, None, None, rejected, time.perf_counter() - t0)
-    rank, plan, X_WH, opening = found[0]
-    return Refined(rank, plan, X_WH, rejected, time.perf_counter() - t0, opening, found[1:])
+        if plan is not None:
+            return Refined(rank, plan, np.asarray(X_WH), rejected, time.perf_counter() - t0, float(opening))
+        rejected.append((rank, why))
+    return Refined(None, None, None, rejected, time.perf_counter() - t0)
 
 
 def cloud_obstacle_sdf(points: np.ndarray, spacing: float = 0.01, radius: float = 0.003) -> str:

@@ -107,32 +107,41 @@ def perceived_object(
     return str(path)
 
 
-def verify(scenario, plans: list, grid, p_WO: np.ndarray, partial: bool, rng: np.random.Generator):
-    """Simulates each JointPlan of `plans` (best first) on the perceived object; returns (index of the
-    first that holds or None, [LiftResult, ...] of those simulated)."""
-    from pipeline.simulate import execute_plan
-    from pipeline.trajectory import from_pregrasp
+class Verifier:
+    """The perceived object as a simulation model, and the judge's rule applied to a plan on it."""
 
-    cfg = scenario.planning.verify
-    results = []
-    with tempfile.TemporaryDirectory(prefix="grasp-transfer-verify-") as tmp:
-        sdf = perceived_object(grid, p_WO, partial, cfg, Path(tmp), rng)
-        if sdf is None:
-            return None, results
+    def __init__(self, scenario, grid, p_WO: np.ndarray, partial: bool, rng: np.random.Generator):
+        cfg = scenario.planning.verify
+        self._tmp = tempfile.TemporaryDirectory(prefix="grasp-transfer-verify-")
+        self.sdf = perceived_object(grid, p_WO, partial, cfg, Path(self._tmp.name), rng)
         sim = dataclasses.replace(scenario.simulation, object_friction=cfg.friction)
         # Lifted lift_m, it must end at least that high less the judge's allowance (0.25 - 0.20 m).
         judge = scenario.evaluation
         allowance = scenario.motion.lift_m - judge.success_height_m
         evaluation = dataclasses.replace(judge, success_height_m=max(0.01, cfg.lift_m - allowance))
-        nominal = dataclasses.replace(scenario, simulation=sim, evaluation=evaluation)
-        for k, plan in enumerate(plans):
-            try:
-                short = from_pregrasp(plan, cfg.hold_s, lift=(cfg.lift_m / scenario.motion.lift_m, cfg.lift_s))
-                r = execute_plan(nominal, sdf, np.eye(4), short, record=False).result
-            except RuntimeError:
-                # A simulation that fails on a model made from a cloud says nothing of the grasp.
-                continue
-            results.append(r)
-            if r.success:
-                return k, results
-    return None, results
+        self.scenario = dataclasses.replace(scenario, simulation=sim, evaluation=evaluation)
+        self.lift = (cfg.lift_m / scenario.motion.lift_m, cfg.lift_s)
+        self.hold_s = cfg.hold_s
+
+    def holds(self, plan) -> bool:
+        """Whether the JointPlan lifts the perceived object (False when nothing solid was perceived or
+        the simulation fails on a model made from a cloud)."""
+        from pipeline.simulate import execute_plan
+        from pipeline.trajectory import from_pregrasp
+
+        if self.sdf is None:
+            return False
+        short = from_pregrasp(plan, self.hold_s, lift=self.lift)
+        try:
+            return execute_plan(self.scenario, self.sdf, np.eye(4), short, record=False).result.success
+        except RuntimeError:
+            return False
+
+    def close(self):
+        self._tmp.cleanup()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
