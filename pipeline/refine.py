@@ -32,8 +32,15 @@ class RefineConfig:
     approach_penetration: float = 0.002
     # Wrist poses checked (and solved) along the approach, pre-grasp and grasp excluded.
     approach_samples: int = 3
-    # Joint-space samples checked on the way from home to the pre-grasp.
+    # Joint-space samples checked on the way from home to the pre-grasp: at least path_samples per
+    # segment, and one per path_step (rad) of the joint that moves most (about 8 mm of the hand's
+    # travel at the LWR's reach).
     path_samples: int = 24
+    path_step: float = 0.01
+    # The largest step (rad, any arm joint) between consecutive knots of the approach, which spans a
+    # few centimetres of the wrist's travel: more means the IK jumped between the arm's redundant
+    # configurations.
+    max_knot_step: float = 0.35
     # Height (m) of the via point above the pre-grasp when the direct path collides.
     via_height: float = 0.15
     # How open the hand arrives, as fractions of the demonstrated opening h_t - h_g, tried in turn
@@ -408,11 +415,15 @@ def _motion_for(workcell, cfg: RefineConfig, motion, X_WH, q, X_pre, q_open, fin
         )  # fmt: skip
         if why is not None:
             return None, why + " at the pre-grasp" if why != "unreachable" else why
-    # The approach, solved at intermediate wrist poses (no penetration of the object on the way).
+    # The approach, solved at intermediate wrist poses (no penetration of the object on the way),
+    # each knot near the joint-space blend of the pre-grasp's and the grasp's, and no two in a row
+    # far apart: a knot on another of the arm's redundant configurations makes the spline swing the
+    # hand through the object.
     approach = []
-    seed = q_pre
-    for X in interpolate_poses(X_pre, X_WH, cfg.approach_samples):
-        q_k = workcell.solve_ik(X, q_open, seed, None, restarts=restarts, rng=rng, near=True)
+    poses = interpolate_poses(X_pre, X_WH, cfg.approach_samples)
+    for k, X in enumerate(poses, start=1):
+        blend = q_pre + k / (len(poses) + 1) * (q_grasp - q_pre)
+        q_k = workcell.solve_ik(X, q_open, blend, None, restarts=restarts, rng=rng, near=True)
         if q_k is not None and workcell.arm_violation(q_k, q_open, 0.0) is not None:
             q_k = workcell.solve_ik(X, q_open, q_k, 0.0, restarts=restarts, rng=rng, near=True)
         why = "unreachable" if q_k is None else workcell.violation(
@@ -421,7 +432,9 @@ def _motion_for(workcell, cfg: RefineConfig, motion, X_WH, q, X_pre, q_open, fin
         if why is not None:
             return None, why + " on the approach" if why != "unreachable" else why
         approach.append(q_k)
-        seed = q_k
+    chain = [q_pre, *approach, q_grasp]
+    if max(float(np.max(np.abs(b - a))) for a, b in zip(chain[:-1], chain[1:], strict=True)) > cfg.max_knot_step:
+        return None, "unreachable (no continuous approach)"
     # The lift: the arm carries the closed hand up; it must not fold into it on the way.
     X_lift = np.array(X_WH, float)
     X_lift[2, 3] += motion.lift_m
@@ -449,12 +462,21 @@ def _motion_for(workcell, cfg: RefineConfig, motion, X_WH, q, X_pre, q_open, fin
         workcell.station.hand.closing.speed,
     )  # fmt: skip
     # The drives follow a spline through the knots, not straight lines between them: the path that
-    # is executed is the one checked, from home to the pre-grasp, densely in time.
+    # is executed is the one checked, from home to the pre-grasp, densely enough that the hand moves
+    # less than a centimetre between checks (sparser, a swipe past a 3 cm tube went unseen), and the
+    # hand touching nothing.
     t_pre = plan.knots[plan.i_pre][0]
-    for q_arm in arm_path(plan, 0.0, t_pre, cfg.path_samples * (len(way) - 1)):
-        why = workcell.violation(q_arm, q_open, cfg.clearance, cfg.approach_penetration, cfg.table_penetration)
+    travel = sum(float(np.max(np.abs(b - a))) for a, b in zip(way[:-1], way[1:], strict=True))
+    samples = max(cfg.path_samples * (len(way) - 1), int(np.ceil(travel / cfg.path_step)))
+    for q_arm in arm_path(plan, 0.0, t_pre, samples):
+        why = workcell.violation(q_arm, q_open, cfg.clearance, 0.0, 0.0)
         if why is not None:
             return None, why + " on the path from home"
+    # And the approach, as executed, with the approach's tolerance.
+    for q_arm in arm_path(plan, t_pre, plan.t_close, 4 * (len(approach) + 1)):
+        why = workcell.violation(q_arm, q_open, cfg.clearance, cfg.approach_penetration, cfg.table_penetration)
+        if why is not None:
+            return None, why + " on the approach"
     return plan, None
 
 

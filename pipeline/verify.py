@@ -5,9 +5,10 @@ The model never sees the true object: its surface is the planner's own voxelised
 the cloud it saw (pipeline.optimise.CompiledScorer), cut into convex parts (the inside voxels
 clustered by k-means, each cluster replaced by its convex hull: a cup's cavity and a handle's hole
 stay open); a cloud seen from two views only, whose back is unknown, is closed by its convex hull
-down to the table. Its mass is the volume of the cloud's convex hull times a nominal density, its
-friction nominal. The candidate's joint-space plan is executed on it from the pre-grasp (the path
-from home does not touch the object), and the judge's rule (lifted, held by enough fingers) decides.
+down to the table. Its mass is the volume of the cloud's convex hull times a nominal density; it
+must hold at both ends of household objects' friction. The candidate's joint-space plan is executed
+on it from the pre-grasp (the path from home does not touch the object), and the judge's rule
+(lifted, held by enough fingers) decides.
 """
 
 import dataclasses
@@ -23,15 +24,18 @@ class VerifyConfig:
     # executed (0: none, the first feasible candidate is executed as it is). Measured on the Allegro's
     # YCB trials: 7 of 10 verified grasps lifted, 1 of 9 when none of 3 candidates verified.
     candidates: int = 5
-    # The perceived object's nominal density (kg/m^3, over its convex hull's volume) and friction.
+    # The perceived object's nominal density (kg/m^3, over its convex hull's volume), and the
+    # frictions it must hold at: the ends of household objects' range. Each end fails grasps of its
+    # own: low friction lets the object slide out, high friction keeps a tall one's base on the table
+    # so that the squeeze tips it over (measured: a tablet tube held at 0.5, toppled at 0.95).
     density: float = 400.0
-    friction: float = 0.5
+    frictions: list[float] = dataclasses.field(default_factory=lambda: [0.5, 1.0])
     # Convex parts of the perceived surface (k-means clusters of its inside voxels).
     parts: int = 24
     # The verification's lift (m, over lift_s) and hold (s): shorter than the judge's; the grasp
     # either comes up with the hand or it does not.
-    lift_m: float = 0.10
-    lift_s: float = 1.0
+    lift_m: float = 0.06
+    lift_s: float = 0.6
     hold_s: float = 0.3
 
 
@@ -114,12 +118,18 @@ class Verifier:
         cfg = scenario.planning.verify
         self._tmp = tempfile.TemporaryDirectory(prefix="grasp-transfer-verify-")
         self.sdf = perceived_object(grid, p_WO, partial, cfg, Path(self._tmp.name), rng)
-        sim = dataclasses.replace(scenario.simulation, object_friction=cfg.friction)
-        # Lifted lift_m, it must end at least that high less the judge's allowance (0.25 - 0.20 m).
+        # Lifted lift_m, it must end at least 80% that high (the judge's 0.20 m of 0.25).
         judge = scenario.evaluation
-        allowance = scenario.motion.lift_m - judge.success_height_m
-        evaluation = dataclasses.replace(judge, success_height_m=max(0.01, cfg.lift_m - allowance))
-        self.scenario = dataclasses.replace(scenario, simulation=sim, evaluation=evaluation)
+        height = cfg.lift_m * judge.success_height_m / scenario.motion.lift_m
+        evaluation = dataclasses.replace(judge, success_height_m=height)
+        self.scenarios = [
+            dataclasses.replace(
+                scenario,
+                simulation=dataclasses.replace(scenario.simulation, object_friction=mu),
+                evaluation=evaluation,
+            )
+            for mu in cfg.frictions
+        ]
         self.lift = (cfg.lift_m / scenario.motion.lift_m, cfg.lift_s)
         self.hold_s = cfg.hold_s
 
@@ -132,10 +142,13 @@ class Verifier:
         if self.sdf is None:
             return False
         short = from_pregrasp(plan, self.hold_s, lift=self.lift)
-        try:
-            return execute_plan(self.scenario, self.sdf, np.eye(4), short, record=False).result.success
-        except RuntimeError:
-            return False
+        for scenario in self.scenarios:
+            try:
+                if not execute_plan(scenario, self.sdf, np.eye(4), short, record=False).result.success:
+                    return False
+            except RuntimeError:
+                return False
+        return True
 
     def close(self):
         self._tmp.cleanup()
