@@ -79,10 +79,15 @@ class OptimiseConfig:
     approach_tolerance: float = 0.002
 
 
+# The radius of a probe that counts against the table only (a box's corner): never in the object.
+TABLE_ONLY = -1.0
+
+
 class LinkProbes:
     """Spheres inside each link (link frame), for fast penetration checks against a point cloud.
 
-    centres: list of (k_i, 3) arrays, radii: list of (k_i,) arrays; from the link surfaces' shapes.
+    centres: list of (k_i, 3) arrays, radii: list of (k_i,) arrays; from the link surfaces' shapes. A
+    radius of TABLE_ONLY marks a point (a box's corner) that counts against the table alone.
     """
 
     def __init__(self, surfaces, spacing: float = 0.01):
@@ -117,6 +122,11 @@ class LinkProbes:
                     # the edges were tried: experiment 1 on the DLR-HIT II fell from 17 to 12 of
                     # 63 transfers, same seeds, so the mid-plane spheres alone stay.)
                     r.append(np.full(a.size, e[thin]))
+                    # Against the table a box's lowest point is one of its corners: those count for
+                    # the table alone (zero radius there; against the object, never).
+                    corners = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]) * e
+                    c.append(corners @ X[:3, :3].T + X[:3, 3])
+                    r.append(np.full(8, TABLE_ONLY))
             self.centres.append(np.concatenate(c) if c else np.zeros((0, 3)))
             self.radii.append(np.concatenate(r) if r else np.zeros(0))
 
@@ -240,10 +250,13 @@ class CompiledScorer:
             r.append(pr)
             b.append(np.full(len(pc), bodies[i], np.int64))
         self.probe_c, self.probe_body = np.concatenate(c), np.concatenate(b)
-        self.probe_r_table = np.concatenate(r)
-        self.probe_r = np.maximum(self.probe_r_table - problem.config.penetration_tolerance, 0.0)
+        r = np.concatenate(r)
+        table_only = r == TABLE_ONLY
+        self.probe_r_table = np.where(table_only, 0.0, r)
+        # A table-only probe never reaches into the object (a radius far below any distance).
+        self.probe_r = np.where(table_only, -1.0, np.maximum(r - problem.config.penetration_tolerance, 0.0))
         # At the pre-grasp the hand may graze the object as much as the refinement lets it.
-        self.probe_r_approach = np.maximum(np.concatenate(r) - problem.config.approach_tolerance, 0.0)
+        self.probe_r_approach = np.where(table_only, -1.0, np.maximum(r - problem.config.approach_tolerance, 0.0))
         # The object's signed distance on a voxel grid, reaching a probe radius and two voxels beyond
         # the cloud.
         reach = float(self.probe_r.max(initial=0.0)) + 2 * sdf_spacing
@@ -348,8 +361,10 @@ def penetration(problem: Problem, X_WL: np.ndarray) -> np.ndarray:
         X = X_WL[:, i]
         p = np.einsum("nij,kj->nki", X[:, :3, :3], c) + X[:, None, :3, 3]  # (n, k, 3)
         sd = problem.scorer.signed_distance(p.reshape(-1, 3)).reshape(p.shape[:2])
-        depth += np.clip(np.maximum(r - cfg.penetration_tolerance, 0.0) - sd, 0.0, None).sum(axis=1)
-        table += np.clip(cfg.table_z - (p[..., 2] - r), 0.0, None).sum(axis=1)
+        only = r == TABLE_ONLY
+        r_obj = np.where(only, -1.0, np.maximum(r - cfg.penetration_tolerance, 0.0))
+        depth += np.clip(r_obj - sd, 0.0, None).sum(axis=1)
+        table += np.clip(cfg.table_z - (p[..., 2] - np.where(only, 0.0, r)), 0.0, None).sum(axis=1)
     return depth, table
 
 

@@ -166,19 +166,27 @@ def object_pose(model, config: PlanConfig) -> np.ndarray:
 def to_json(result: PlanResult, hand, meta: dict, top: int | None = None) -> dict:
     """Returns the plan.json document: the ranked clusters' representatives (schema PLAN_SCHEMA)."""
     clusters = []
+    h = result.holdability
     for rank, c in enumerate(result.clusters[:top] if top else result.clusters, start=1):
         i = c["representative"]
-        clusters.append(
-            {
-                "rank": rank,
-                "score": float(result.scores[i]),
-                "members": len(c["members"]),
-                "X_WH": np.round(result.X_WH[i], 9).tolist(),
-                "joints": {n: float(v) for n, v in zip(hand.actuated_joints, result.q[i], strict=True)},
-                "arrival_opening": float(result.openings[i]) if result.openings is not None else None,
-                "link_log_density": {n: float(v) for n, v in zip(result.links, result.per_link[i], strict=True)},
-            }
-        )
+        entry = {
+            "rank": rank,
+            "score": float(result.scores[i]),
+            "members": len(c["members"]),
+            "X_WH": np.round(result.X_WH[i], 9).tolist(),
+            "joints": {n: float(v) for n, v in zip(hand.actuated_joints, result.q[i], strict=True)},
+            "arrival_opening": float(result.openings[i]) if result.openings is not None else None,
+            "arrives_clear": bool(result.clear[i]) if result.clear is not None else None,
+            "link_log_density": {n: float(v) for n, v in zip(result.links, result.per_link[i], strict=True)},
+        }
+        if h is not None and rank <= len(h.holds):
+            # The planner's prediction (pipeline.grasp_quality), which ranks the clusters that hold first.
+            entry.update(
+                holds=bool(h.holds[rank - 1]),
+                hold_margin=round(float(h.margin[rank - 1]), 3),
+                fingers_reaching=list(h.reached[rank - 1]),
+            )
+        clusters.append(entry)
     return {
         "schema": PLAN_SCHEMA,
         **meta,

@@ -160,19 +160,22 @@ def glass_plan():
 @pytest.mark.slow
 def test_no_returned_candidate_has_a_link_below_the_table(glass_plan):
     """Closed, or opened to the pre-shape it arrives with, no candidate the planner returns reaches
-    below the table top: the optimiser's bound, checked here with Drake's kinematics of the links'
-    probe spheres."""
+    below the table top: the optimiser's bound, checked here with the links' probe spheres and
+    their boxes' corners."""
     from pipeline.plan import hand_setup
 
     scenario, learned, result = glass_plan
     kin, probes = hand_setup(learned.hand_id)
     opening = learned.hand_model.h_t_ - learned.hand_model.h_g_
     q_arrive = kin.clamp(result.q + result.openings[:, None] * opening)
+    from pipeline.optimise import TABLE_ONLY
+
     for q in (result.q, q_arrive):
         X_WL = kin.links(result.X_WH, q)
         lowest = np.inf
         for i, (c, r) in enumerate(zip(probes.centres, probes.radii, strict=True)):
             if len(c):
+                r = np.where(r == TABLE_ONLY, 0.0, r)  # a box's corners, at their point
                 z = np.einsum("nj,kj->nk", X_WL[:, i, 2, :3], c) + X_WL[:, i, 2, 3][:, None] - r
                 lowest = min(lowest, float(z.min()))
         assert lowest >= -1e-9, lowest
@@ -195,18 +198,22 @@ def test_holdability_ranks_the_clusters_that_hold_first(glass_plan):
 
 @pytest.mark.slow
 def test_recording_refuses_an_object_that_moves_while_the_hand_closes():
-    """Closing fast and hard with the fingers set 1 cm too far in shoves the glass: refused with the
-    figure, so that no contact model is learned from a pushed object."""
+    """Closing fast (4 rad/s instead of the recording's gentle 0.3) knocks the bottle over: refused
+    with the figure, so that no contact model is learned from a pushed object; and a pre-shape that
+    starts inside the object is refused before anything moves."""
     from pipeline.demonstration import load_demonstration, record
 
     scenario = load_scenario()
     demo = load_demonstration("pinch-coke_bottle")
     rec = demo.recording
+    fast = dataclasses.replace(demo, recording=dataclasses.replace(rec, closing_speed=4.0))
+    with pytest.raises(UserError, match=r"the object moved \d+\.\d mm and \d+\.\d degrees"):
+        record(fast, scenario)
     xyz = list(rec.X_PH.xyz)
     xyz[0] += 0.012
-    pushed = dataclasses.replace(demo, recording=dataclasses.replace(rec, X_PH=dataclasses.replace(rec.X_PH, xyz=xyz)))
-    with pytest.raises(UserError, match=r"the object moved \d+\.\d mm and \d+\.\d degrees"):
-        record(pushed, scenario)
+    inside = dataclasses.replace(demo, recording=dataclasses.replace(rec, X_PH=dataclasses.replace(rec.X_PH, xyz=xyz)))
+    with pytest.raises(UserError, match=r"the open hand lies \d+\.\d mm inside the object"):
+        record(inside, scenario)
 
 
 @pytest.mark.slow

@@ -24,13 +24,26 @@ def handle():
     return scenario, demo, learned, p, n
 
 
-def test_query_density_scores_the_demonstrated_link_pose_high(handle):
+@pytest.fixture(scope="module")
+def pinch():
+    scenario = load_scenario(text=SMALL)
+    demo = load_demonstration("pinch-coke_bottle")
+    learned = learn(demo, scenario)
+    obj = load_object("coke_bottle")
+    X_WO = _pose_matrix(demo.point("h_g").X_WO)
+    p, n = object_cloud(obj, X_WO, np.random.default_rng(0), spacing=scenario.planning.cloud_spacing)
+    return scenario, demo, learned, p, n
+
+
+def test_query_density_scores_the_demonstrated_link_pose_high(pinch):
+    """On the demonstration's own object, the query density of every well-supported link scores the
+    demonstrated link pose above nearly every random pose about the object."""
     from pipeline.features import compute_features
     from pipeline.hand import load_hand
     from pipeline.kinematics import HandKinematics, make_hand_plant
     from pipeline.query_density import QueryConfig, build_query_densities
 
-    scenario, demo, learned, p, n = handle
+    scenario, demo, learned, p, n = pinch
     rng = np.random.default_rng(1)
     features = compute_features(p, n, scenario.learning.features)
     query = build_query_densities(learned, features, rng, QueryConfig())  # the default 5000 kernels
@@ -43,7 +56,7 @@ def test_query_density_scores_the_demonstrated_link_pose_high(handle):
     for name, Q in query.items():
         assert Q.n_kernels == QueryConfig().n_kernels
         if learned.contact_models[name].n_points_ < 100:
-            continue  # a thinly supported model (a thumb link touching a 1 cm handle bar) is noisy
+            continue  # a thinly supported model (a link barely touching) is noisy
         checked += 1
         Xl = X[hand.links.index(name)]
         at_demo = Q.score_samples(Xl[None, :3, 3], Rotation.from_matrix(Xl[None, :3, :3]).as_quat())[0]
@@ -63,7 +76,12 @@ def test_same_seed_same_grasps(handle):
 
 
 def test_annealing_improves_and_clusters_rank_by_score(handle):
+    """By score alone when the holdability ranking is off (test_grasps_hold checks that ranking)."""
+    import dataclasses
+
     scenario, _, learned, p, n = handle
+    hold = dataclasses.replace(scenario.planning.hold, rank=False)
+    scenario = dataclasses.replace(scenario, planning=dataclasses.replace(scenario.planning, hold=hold))
     result = plan(learned, p, n, scenario, np.random.default_rng(2))
     assert np.all(np.diff(result.scores) <= 1e-12)  # best first
     reps = [c["representative"] for c in result.clusters]
@@ -94,9 +112,21 @@ def test_plan_cli_writes_ranked_clusters(tmp_path):
     assert r.returncode == 0, r.stderr
     doc = json.loads(out.read_text())
     assert doc["schema"] == "grasp-transfer/plan/1" and doc["seed"] == 3
-    scores = [c["score"] for c in doc["clusters"]]
-    assert scores == sorted(scores, reverse=True) and len(doc["clusters"][0]["joints"]) == 15
-    assert set(doc["timings_s"]) == {"features_s", "query_s", "optimise_s", "cluster_s"}
+    clusters = doc["clusters"]
+    assert [c["rank"] for c in clusters] == list(range(1, len(clusters) + 1)) and len(clusters[0]["joints"]) == 15
+    # The assessed clusters by tier (hold and arrive clear; hold; arrive clear; the rest), each tier
+    # best score first.
+    assessed = [c for c in clusters if "holds" in c]
+    holds = [c["holds"] and len(c["fingers_reaching"]) >= 2 for c in assessed]
+    tier = [
+        0 if h and c["arrives_clear"] else 1 if h else 2 if c["arrives_clear"] else 3
+        for c, h in zip(assessed, holds, strict=True)
+    ]
+    assert tier == sorted(tier) and len(assessed) > 5
+    for k in set(tier):
+        group = [c["score"] for c, t in zip(assessed, tier, strict=True) if t == k]
+        assert group == sorted(group, reverse=True)
+    assert set(doc["timings_s"]) == {"features_s", "query_s", "optimise_s", "cluster_s", "hold_s"}
     bad = subprocess.run(
         [sys.executable, "-m", "pipeline.cli", "plan", "--model", str(tmp_path / "nope"), "--object", "mug_1",
          "--out", str(tmp_path / "p2.json")],
@@ -169,6 +199,7 @@ def test_object_signed_distance_is_outside_positive_inside_negative(handle_probl
         if sign > 0:
             assert np.median(np.abs(sd - offset)) < 0.001, offset
         else:
-            assert np.mean(sd < 0) > 0.9
+            # (The mug's walls are 3 mm thick on a 2.5 mm grid: most, not all, read inside.)
+            assert np.mean(sd < 0) > 0.85
     far = problem.p_WO.max(axis=0) + 0.2
     assert problem.scorer.signed_distance(far[None])[0] == np.inf
