@@ -18,8 +18,10 @@ from pydrake.solvers import Solve
 class RefineConfig:
     # Ranked clusters tried, best first, before the search gives up ("no feasible candidate").
     max_candidates: int = 20
-    # Clearance (m) the arm keeps from the object and the table, everywhere.
+    # Clearance (m) the arm keeps from the object, the table, its hand and itself, everywhere; at the
+    # grasp it is solved with arm_margin more where it can be.
     clearance: float = 0.003
+    arm_margin: float = 0.02
     # Depth (m) the hand may touch the table by (a pinch of something low grazes it, as the
     # optimiser allows).
     table_penetration: float = 0.003
@@ -296,22 +298,52 @@ class Workcell:
         return None
 
     def solve_arm_clear(
-        self, X_WH, q_hand, q_seed, clearance: float, restarts: int = 4, rng=None, near: bool = False
-    ) -> tuple[np.ndarray | None, str | None]:
+        self, X_WH, q_hand, q_seed, clearance: float, restarts: int = 4, rng=None, near: bool = False,
+        margin: float = 0.0,
+    ) -> tuple[np.ndarray | None, str | None]:  # fmt: skip
         """Returns (arm joints, None) that put the wrist at X_WH (4, 4) with the hand at q_hand and keep
         the arm `clearance` from everything (its hand included), or (None, why): "unreachable", or the
         arm's collision. Reachability is solved first, and the minimum-distance constraint only when
-        the arm touches something (it is slower and fails more often from a poor start)."""
+        the arm is nearer than clearance + margin to something (it is slower and fails more often
+        from a poor start); a solution with the margin is preferred, one with the clearance taken.
+        (A grasp solved with only the clearance to spare leaves the poses around it, the pre-grasp
+        6 cm away, no configuration near it that is clear.)"""
         q = self.solve_ik(X_WH, q_hand, q_seed, None, restarts=restarts, rng=rng, near=near)
         if q is None:
             return None, "unreachable"
-        why = self.arm_violation(q, q_hand, clearance)
-        if why is None:
+        if self.arm_violation(q, q_hand, clearance + margin) is None:
             return q, None
-        q_clear = self.solve_ik(X_WH, q_hand, q, clearance, restarts=restarts, rng=rng, near=near)
-        if q_clear is None or self.arm_violation(q_clear, q_hand, clearance) is not None:
-            return None, why
-        return q_clear, None
+        why = self.arm_violation(q, q_hand, clearance)
+        for room in ([clearance + margin] if margin > 0 else []) + [clearance]:
+            q_clear = self.solve_ik(X_WH, q_hand, q, room, restarts=restarts, rng=rng, near=near)
+            if q_clear is not None and self.arm_violation(q_clear, q_hand, clearance) is None:
+                return q_clear, None
+        return (q, None) if why is None else (None, why)
+
+    def solve_approach(
+        self, X_pre, X_WH, q_pre, q_grasp, q_hand, samples: int, max_step: float, restarts: int = 4, rng=None
+    ) -> tuple[list, str | None]:
+        """Returns (arm joints at `samples` wrist poses between X_pre and X_WH (4, 4), None), each knot
+        near the joint-space blend of q_pre's and q_grasp's and the arm clear of everything, or
+        ([], why). The approach follows the straight line only through its knots: no two in a row may
+        lie more than max_step (rad, any joint) apart, or the spline would swing the hand elsewhere
+        (a knot on another of the arm's redundant configurations)."""
+        from pipeline.trajectory import interpolate_poses
+
+        approach = []
+        poses = interpolate_poses(np.asarray(X_pre), np.asarray(X_WH), samples)
+        for k, X in enumerate(poses, start=1):
+            blend = q_pre + k / (len(poses) + 1) * (q_grasp - q_pre)
+            q_k = self.solve_ik(X, q_hand, blend, None, restarts=restarts, rng=rng, near=True)
+            if q_k is not None and self.arm_violation(q_k, q_hand, 0.0) is not None:
+                q_k = self.solve_ik(X, q_hand, q_k, 0.0, restarts=restarts, rng=rng, near=True)
+            if q_k is None:
+                return [], "unreachable"
+            approach.append(q_k)
+        chain = [q_pre, *approach, q_grasp]
+        if max(float(np.max(np.abs(b - a))) for a, b in zip(chain[:-1], chain[1:], strict=True)) > max_step:
+            return [], "unreachable (no continuous approach)"
+        return approach, None
 
     def solve_ik(
         self,
@@ -391,10 +423,14 @@ def _motion_for(workcell, cfg: RefineConfig, motion, X_WH, q, X_pre, q_open, fin
     # The hand arrives open; closing is the physics' business. The IK keeps the arm clear; a hand
     # that must graze the table to be there is judged by the check that follows.
     # (The hand's pose is fixed there, so only an arm collision can be solved away.)
-    why = workcell.violation(q_grasp, q_open, cfg.clearance, cfg.grasp_penetration, cfg.table_penetration)
-    if why is not None and "arm" in why:
-        q_clear = workcell.solve_ik(X_WH, q_open, q_grasp, cfg.clearance, restarts=restarts, rng=rng)
-        q_grasp = q_grasp if q_clear is None else q_clear
+    # The arm with room to spare around the grasp, so that the approach's poses have clear
+    # configurations near it.
+    if workcell.arm_violation(q_grasp, q_open, cfg.clearance + cfg.arm_margin) is not None:
+        for room in (cfg.clearance + cfg.arm_margin, cfg.clearance):
+            q_clear = workcell.solve_ik(X_WH, q_open, q_grasp, room, restarts=restarts, rng=rng, near=True)
+            if q_clear is not None and workcell.arm_violation(q_clear, q_open, cfg.clearance) is None:
+                q_grasp = q_clear
+                break
     why = workcell.violation(q_grasp, q_open, cfg.clearance, cfg.grasp_penetration, cfg.table_penetration)
     if why is not None:
         return None, why + " at the grasp"
@@ -419,22 +455,15 @@ def _motion_for(workcell, cfg: RefineConfig, motion, X_WH, q, X_pre, q_open, fin
     # each knot near the joint-space blend of the pre-grasp's and the grasp's, and no two in a row
     # far apart: a knot on another of the arm's redundant configurations makes the spline swing the
     # hand through the object.
-    approach = []
-    poses = interpolate_poses(X_pre, X_WH, cfg.approach_samples)
-    for k, X in enumerate(poses, start=1):
-        blend = q_pre + k / (len(poses) + 1) * (q_grasp - q_pre)
-        q_k = workcell.solve_ik(X, q_open, blend, None, restarts=restarts, rng=rng, near=True)
-        if q_k is not None and workcell.arm_violation(q_k, q_open, 0.0) is not None:
-            q_k = workcell.solve_ik(X, q_open, q_k, 0.0, restarts=restarts, rng=rng, near=True)
-        why = "unreachable" if q_k is None else workcell.violation(
-            q_k, q_open, cfg.clearance, cfg.approach_penetration, cfg.table_penetration
-        )  # fmt: skip
+    approach, why = workcell.solve_approach(
+        X_pre, X_WH, q_pre, q_grasp, q_open, cfg.approach_samples, cfg.max_knot_step, restarts, rng
+    )
+    if why is not None:
+        return None, why
+    for q_k in approach:
+        why = workcell.violation(q_k, q_open, cfg.clearance, cfg.approach_penetration, cfg.table_penetration)
         if why is not None:
-            return None, why + " on the approach" if why != "unreachable" else why
-        approach.append(q_k)
-    chain = [q_pre, *approach, q_grasp]
-    if max(float(np.max(np.abs(b - a))) for a, b in zip(chain[:-1], chain[1:], strict=True)) > cfg.max_knot_step:
-        return None, "unreachable (no continuous approach)"
+            return None, why + " on the approach"
     # The lift: the arm carries the closed hand up; it must not fold into it on the way.
     X_lift = np.array(X_WH, float)
     X_lift[2, 3] += motion.lift_m

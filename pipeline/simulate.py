@@ -180,7 +180,9 @@ def execute_grasp(
     home = np.asarray(workcell.station.arm.home, float)
     # The arm must not touch its own hand (physics collides them), nor the table.
     clearance, restarts = scenario.refine.clearance, 10
-    q_grasp, why = workcell.solve_arm_clear(motion.X_WH, motion.q_open, home, clearance, restarts)
+    q_grasp, why = workcell.solve_arm_clear(
+        motion.X_WH, motion.q_open, home, clearance, restarts, margin=scenario.refine.arm_margin
+    )
     if q_grasp is None:
         raise UnreachableError("grasp" + ("" if why == "unreachable" else f" ({why})"))
     q_pre, why = workcell.solve_arm_clear(motion.X_WH_pre, motion.q_open, q_grasp, clearance, restarts, near=True)
@@ -193,9 +195,19 @@ def execute_grasp(
     q_lift, why = workcell.solve_arm_clear(X_lift, q_hand, q_grasp, clearance, restarts, near=True)
     if q_lift is None:
         raise UnreachableError("lift" + ("" if why == "unreachable" else f" ({why})"))
+    # The approach through wrist poses on the straight line between the pre-grasp and the grasp.
+    cfg = scenario.refine
+    approach = []
+    if not np.allclose(motion.X_WH_pre, motion.X_WH):
+        approach, why = workcell.solve_approach(
+            motion.X_WH_pre, motion.X_WH, q_pre, q_grasp, motion.q_open, cfg.approach_samples, cfg.max_knot_step,
+            restarts,
+        )  # fmt: skip
+        if why is not None:
+            raise UnreachableError(f"approach ({why})")
     fingers = motion.fingers or list(hand.closing.fingers)
     plan = grasp_plan(
-        [q_pre], [], q_grasp, q_lift, motion.q_open, motion.q_contact, fingers, scenario.motion,
+        [q_pre], approach, q_grasp, q_lift, motion.q_open, motion.q_contact, fingers, scenario.motion,
         workcell.velocity_limits, motion.closing_speed or hand.closing.speed,
     )  # fmt: skip
     execution = execute_plan(scenario, object_model, X_WO, plan, meshcat, record, **kwargs)

@@ -6,7 +6,8 @@ the cloud it saw (pipeline.optimise.CompiledScorer), cut into convex parts (the 
 clustered by k-means, each cluster replaced by its convex hull: a cup's cavity and a handle's hole
 stay open); a cloud seen from two views only, whose back is unknown, is closed by its convex hull
 down to the table. Its mass is the volume of the cloud's convex hull times a nominal density; it
-must hold at both ends of household objects' friction. The candidate's joint-space plan is executed
+must hold at the corners of household objects' physics that fail grasps (slippery and heavy,
+grippy and light). The candidate's joint-space plan is executed
 on it from the pre-grasp (the path from home does not touch the object), and the judge's rule
 (lifted, held by enough fingers) decides.
 """
@@ -17,6 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
+from pipeline.judge import Physics
+
 
 @dataclasses.dataclass
 class VerifyConfig:
@@ -24,12 +27,13 @@ class VerifyConfig:
     # executed (0: none, the first feasible candidate is executed as it is). Measured on the Allegro's
     # YCB trials: 7 of 10 verified grasps lifted, 1 of 9 when none of 3 candidates verified.
     candidates: int = 5
-    # The perceived object's nominal density (kg/m^3, over its convex hull's volume), and the
-    # frictions it must hold at: the ends of household objects' range. Each end fails grasps of its
-    # own: low friction lets the object slide out, high friction keeps a tall one's base on the table
-    # so that the squeeze tips it over (measured: a tablet tube held at 0.5, toppled at 0.95).
+    # The perceived object's nominal density (kg/m^3, over its cloud's convex hull), and the physics
+    # it must hold in, [friction, factor on the nominal mass] each: the corners of household objects'
+    # range that fail grasps. Low friction with a heavy object lets it slide out; high friction keeps
+    # a tall one's base on the table so that the squeeze tips it over (measured: a tablet tube held
+    # at 0.5, toppled at 0.95).
     density: float = 400.0
-    frictions: list[float] = dataclasses.field(default_factory=lambda: [0.5, 1.0])
+    physics: list[list[float]] = dataclasses.field(default_factory=lambda: [[0.5, 1.25], [1.0, 0.8]])
     # Convex parts of the perceived surface (k-means clusters of its inside voxels).
     parts: int = 24
     # The verification's lift (m, over lift_s) and hold (s): shorter than the judge's; the grasp
@@ -62,6 +66,8 @@ def perceived_parts(grid, p_WO: np.ndarray, partial: bool, n_parts: int, rng: np
         floor[:, 2] = 0.0
         hull = _hull(np.vstack([p_WO, floor]))
         return [hull] if hull is not None else []
+    from scipy.spatial import cKDTree
+
     h = grid.h
     centres = grid.inside_centres()
     centres = centres[centres[:, 2] >= 0.5 * h]  # nothing below the table top
@@ -69,14 +75,14 @@ def perceived_parts(grid, p_WO: np.ndarray, partial: bool, n_parts: int, rng: np
         return []
     k = int(min(n_parts, max(1, len(centres) // 20)))
     _, label = kmeans2(centres, k, seed=rng, minit="++")
-    # Each voxel stands for a cube: its corners make the hull cover the surface, not only the centres.
-    corners = 0.5 * h * np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)])
+    # Each part is the hull of its inside voxels' centres and of the cloud's points nearest them:
+    # the perceived surface itself (the voxels' corners would stand up to 2 mm proud of it, and a
+    # finger would find on the model a contact it misses on the object).
+    _, nearest = cKDTree(centres).query(p_WO)
+    surface = label[nearest]
     parts = []
     for j in range(k):
-        c = centres[label == j]
-        if len(c) == 0:
-            continue
-        pts = (c[:, None, :] + corners[None]).reshape(-1, 3)
+        pts = np.vstack([centres[label == j], p_WO[surface == j]])
         pts[:, 2] = np.maximum(pts[:, 2], 0.0)
         hull = _hull(pts)
         if hull is not None:
@@ -122,14 +128,8 @@ class Verifier:
         judge = scenario.evaluation
         height = cfg.lift_m * judge.success_height_m / scenario.motion.lift_m
         evaluation = dataclasses.replace(judge, success_height_m=height)
-        self.scenarios = [
-            dataclasses.replace(
-                scenario,
-                simulation=dataclasses.replace(scenario.simulation, object_friction=mu),
-                evaluation=evaluation,
-            )
-            for mu in cfg.frictions
-        ]
+        self.scenario = dataclasses.replace(scenario, evaluation=evaluation)
+        self.physics = [Physics(object_friction=mu, mass_scale=m) for mu, m in cfg.physics]
         self.lift = (cfg.lift_m / scenario.motion.lift_m, cfg.lift_s)
         self.hold_s = cfg.hold_s
 
@@ -142,9 +142,10 @@ class Verifier:
         if self.sdf is None:
             return False
         short = from_pregrasp(plan, self.hold_s, lift=self.lift)
-        for scenario in self.scenarios:
+        for physics in self.physics:
             try:
-                if not execute_plan(scenario, self.sdf, np.eye(4), short, record=False).result.success:
+                r = execute_plan(self.scenario, self.sdf, np.eye(4), short, record=False, physics=physics).result
+                if not r.success:
                     return False
             except RuntimeError:
                 return False
