@@ -114,7 +114,14 @@ def test_batch_loses_a_worker_and_its_driver_and_ends_with_one_result_per_object
     try:
 
         def running_task():
-            return [p for p in _tree(proc.pid) if p.is_running() and "ray::run_object" in " ".join(p.cmdline())]
+            found = []
+            for p in _tree(proc.pid):
+                try:  # a process may end (or linger as a zombie) while it is looked at
+                    if p.is_running() and "ray::run_object" in " ".join(p.cmdline()):
+                        found.append(p)
+                except psutil.Error:
+                    pass
+            return found
 
         (victim, *_) = _wait_for(running_task, 120)
         listening = set()

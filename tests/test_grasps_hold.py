@@ -197,23 +197,29 @@ def test_holdability_ranks_the_clusters_that_hold_first(glass_plan):
 
 
 @pytest.mark.slow
-def test_recording_refuses_an_object_that_moves_while_the_hand_closes():
-    """Closing fast (4 rad/s instead of the recording's gentle 0.3) knocks the bottle over: refused
-    with the figure, so that no contact model is learned from a pushed object; and a pre-shape that
-    starts inside the object is refused before anything moves."""
-    from pipeline.demonstration import load_demonstration, record
+def test_recording_refuses_an_object_that_moves_while_the_hand_closes(monkeypatch):
+    """The closing controller stops each finger where it touches, even closing 50 times faster than a
+    recording does: the bottle stays within a millimetre. Held to a threshold below that motion, the
+    recorder refuses with the figure (no contact model is learned from a pushed object); and a
+    pre-shape that starts inside the object is refused before anything moves."""
+    import pipeline.demonstration as dm
 
     scenario = load_scenario()
-    demo = load_demonstration("pinch-coke_bottle")
+    demo = dm.load_demonstration("pinch-coke_bottle")
     rec = demo.recording
-    fast = dataclasses.replace(demo, recording=dataclasses.replace(rec, closing_speed=4.0))
+    fast = dataclasses.replace(demo, recording=dataclasses.replace(rec, closing_speed=15.0))
+    recorded, _ = dm.record(fast, scenario)
+    moved_m, moved_deg = recorded.object_motion
+    assert moved_m < 0.001 and moved_deg < 1.0, recorded.object_motion
+    monkeypatch.setattr(dm, "MAX_RECORDED_MOTION", (moved_m / 2, moved_deg / 2))
     with pytest.raises(UserError, match=r"the object moved \d+\.\d mm and \d+\.\d degrees"):
-        record(fast, scenario)
+        dm.record(demo, scenario)
+    monkeypatch.undo()
     xyz = list(rec.X_PH.xyz)
     xyz[0] += 0.012
     inside = dataclasses.replace(demo, recording=dataclasses.replace(rec, X_PH=dataclasses.replace(rec.X_PH, xyz=xyz)))
     with pytest.raises(UserError, match=r"the open hand lies \d+\.\d mm inside the object"):
-        record(inside, scenario)
+        dm.record(inside, scenario)
 
 
 @pytest.mark.slow

@@ -6,7 +6,7 @@ grasp_type: handle
 source: 'recorded in Drake simulation by grasp-transfer record (fingers stopped by contact at h_g: index, middle,
   thumb)'
 grip_fingers: [thumb, index, middle]
-object_motion: [0.0003, 0.2689]
+object_motion: [0.0003, 0.2691]
 object:
   id: mug_1
   rest_pose: 0
@@ -32,9 +32,9 @@ approach:
   X_WH:
     xyz: [0.1, 0.1058, 0.08]
     rpy_deg: [-90.0, -0.0, 180.0]
-  joints: {thumb_j0: -0.000143, thumb_j1: 0.408028, thumb_j2: 0.409351, index_j0: -0.00015, index_j1: 0.155749,
-    index_j2: 0.058327, middle_j0: 0.002098, middle_j1: 0.173328, middle_j2: 0.075957, ring_j0: 0.0, ring_j1: 1.2,
+  joints: {thumb_j0: -9.0e-05, thumb_j1: 0.405846, thumb_j2: 0.406957, index_j0: -0.000213, index_j1: 0.157798,
+    index_j2: 0.060424, middle_j0: 0.002231, middle_j1: 0.177207, middle_j2: 0.079813, ring_j0: 0.0, ring_j1: 1.2,
     ring_j2: 1.2}
   X_WO:
-    xyz: [0.100148, -0.139885, 0.000458]
-    rpy_deg: [0.0232, 0.2957, 90.0467]
+    xyz: [0.099872, -0.139674, 0.00015]
+    rpy_deg: [-0.0081, 0.2708, 89.9449]

@@ -32,8 +32,8 @@ approach:
   X_WH:
     xyz: [0.095, 0.1043, 0.085]
     rpy_deg: [-90.0, -0.0, 180.0]
-  joints: {thumb_j0: -0.000141, thumb_j1: 0.411089, thumb_j2: 0.412316, index_j0: -0.0, index_j1: 0.109155, index_j2: 0.011903,
-    middle_j0: 0.004001, middle_j1: 0.427237, middle_j2: 0.332064, ring_j0: 0.0, ring_j1: 1.2, ring_j2: 1.2}
+  joints: {thumb_j0: -0.000141, thumb_j1: 0.41109, thumb_j2: 0.412317, index_j0: 0.0, index_j1: 0.108902, index_j2: 0.011558,
+    middle_j0: 0.004001, middle_j1: 0.427237, middle_j2: 0.332065, ring_j0: 0.0, ring_j1: 1.2, ring_j2: 1.2}
   X_WO:
-    xyz: [0.100031, -0.136875, 0.00033]
-    rpy_deg: [-0.0058, 0.3028, 89.9861]
+    xyz: [0.100031, -0.136874, 0.00033]
+    rpy_deg: [-0.0058, 0.3028, 89.9874]

@@ -6,7 +6,7 @@ grasp_type: pinch_support
 source: 'recorded in Drake simulation by grasp-transfer record (fingers stopped by contact at h_g: index, middle,
   thumb)'
 grip_fingers: [thumb, index, middle]
-object_motion: [0.0, 0.0839]
+object_motion: [0.0, 0.0834]
 object:
   id: coke_bottle
   rest_pose: 0
@@ -32,8 +32,8 @@ approach:
   X_WH:
     xyz: [0.055, 0.02, 0.35]
     rpy_deg: [180.0, -0.0, 0.0]
-  joints: {thumb_j0: 0.000326, thumb_j1: 0.255239, thumb_j2: 0.156427, index_j0: 2.1e-05, index_j1: 0.421915, index_j2: 0.322612,
-    middle_j0: 0.000835, middle_j1: 0.538138, middle_j2: 0.439682, ring_j0: -0.0, ring_j1: 0.1, ring_j2: 0.0}
+  joints: {thumb_j0: 0.000373, thumb_j1: 0.255564, thumb_j2: 0.156753, index_j0: 1.0e-05, index_j1: 0.422431, index_j2: 0.32308,
+    middle_j0: 0.00075, middle_j1: 0.536248, middle_j2: 0.437803, ring_j0: 0.0, ring_j1: 0.1, ring_j2: -0.0}
   X_WO:
-    xyz: [0.100019, -0.00026, 7.3e-05]
-    rpy_deg: [0.019, -0.0514, 0.0455]
+    xyz: [0.100146, 7.8e-05, -0.000115]
+    rpy_deg: [0.0555, -0.0778, -0.0599]

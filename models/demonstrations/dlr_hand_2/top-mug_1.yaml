@@ -32,7 +32,7 @@ approach:
   X_WH:
     xyz: [0.13, -0.0415, 0.276]
     rpy_deg: [180.0, -0.0, 180.0]
-  joints: {thumb_j0: 8.5e-05, thumb_j1: 0.241294, thumb_j2: 0.241683, index_j0: -5.3e-05, index_j1: 0.306367, index_j2: 0.207112,
+  joints: {thumb_j0: 8.4e-05, thumb_j1: 0.241294, thumb_j2: 0.241683, index_j0: -5.3e-05, index_j1: 0.306367, index_j2: 0.207112,
     middle_j0: 0.000535, middle_j1: 0.414092, middle_j2: 0.315365, ring_j0: 0.0, ring_j1: 1.16066, ring_j2: 1.06066}
   X_WO:
     xyz: [0.099738, -0.020042, 0.000363]

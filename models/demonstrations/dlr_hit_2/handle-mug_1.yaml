@@ -32,7 +32,7 @@ approach:
   X_WH:
     xyz: [0.1563, 0.0726, 0.0625]
     rpy_deg: [90.0, -90.0, 90.0]
-  joints: {thumb_j0: 5.2e-05, thumb_j1: 0.754148, thumb_j2: 0.754322, index_j0: -0.00028, index_j1: 0.055357, index_j2: 0.062882,
+  joints: {thumb_j0: 5.3e-05, thumb_j1: 0.754148, thumb_j2: 0.754322, index_j0: -0.00028, index_j1: 0.055356, index_j2: 0.062882,
     middle_j0: -5.7e-05, middle_j1: 1.400389, middle_j2: 1.1, ring_j0: 0.0, ring_j1: 1.4, ring_j2: 1.1, little_j0: 0.0,
     little_j1: 1.4, little_j2: 1.1}
   X_WO:

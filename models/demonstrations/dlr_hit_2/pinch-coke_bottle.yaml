@@ -3,7 +3,8 @@
 name: pinch-coke_bottle
 hand: dlr_hit_2
 grasp_type: pinch
-source: 'recorded in Drake simulation by grasp-transfer record (fingers touching at h_g: index, middle, ring, thumb)'
+source: 'recorded in Drake simulation by grasp-transfer record (fingers stopped by contact at h_g: index, middle,
+  ring, thumb)'
 grip_fingers: [thumb, index, middle, ring]
 object_motion: [0.0, 0.0806]
 object:
@@ -31,9 +32,9 @@ approach:
   X_WH:
     xyz: [0.052, 0.022, 0.29]
     rpy_deg: [180.0, -0.0, 0.0]
-  joints: {thumb_j0: 0.000117, thumb_j1: 0.191826, thumb_j2: 0.192641, index_j0: -0.000129, index_j1: 0.115064,
-    index_j2: 0.015968, middle_j0: 0.000106, middle_j1: 0.118637, middle_j2: 0.019715, ring_j0: 0.000785, ring_j1: 0.245575,
-    ring_j2: 0.146935, little_j0: 0.0, little_j1: 0.406691, little_j2: 0.306424}
+  joints: {thumb_j0: 0.000107, thumb_j1: 0.192744, thumb_j2: 0.19352, index_j0: -9.8e-05, index_j1: 0.113698, index_j2: 0.014636,
+    middle_j0: 6.0e-05, middle_j1: 0.117154, middle_j2: 0.018108, ring_j0: 0.000733, ring_j1: 0.244246, ring_j2: 0.145643,
+    little_j0: 0.0, little_j1: 1.160661, little_j2: 1.06066}
   X_WO:
-    xyz: [0.100199, 7.9e-05, -8.4e-05]
-    rpy_deg: [0.0848, -0.1241, -0.0063]
+    xyz: [0.099812, -1.0e-05, 3.9e-05]
+    rpy_deg: [0.0261, -0.0072, 0.0048]

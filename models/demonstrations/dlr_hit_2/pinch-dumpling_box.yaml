@@ -6,7 +6,7 @@ grasp_type: pinch
 source: 'recorded in Drake simulation by grasp-transfer record (fingers stopped by contact at h_g: index, little,
   middle, ring, thumb)'
 grip_fingers: [thumb, index, middle, ring, little]
-object_motion: [0.0002, 0.0635]
+object_motion: [0.0002, 0.049]
 object:
   id: dumpling_box
   rest_pose: 4
@@ -32,9 +32,9 @@ approach:
   X_WH:
     xyz: [0.142, -0.022, 0.31]
     rpy_deg: [180.0, -0.0, 180.0]
-  joints: {thumb_j0: 3.4e-05, thumb_j1: 0.237546, thumb_j2: 0.238571, index_j0: -0.00028, index_j1: 0.110329, index_j2: 0.012139,
-    middle_j0: -0.000152, middle_j1: 0.117898, middle_j2: 0.018908, ring_j0: -0.000252, ring_j1: 0.110295, ring_j2: 0.012134,
-    little_j0: 0.002566, little_j1: 0.324772, little_j2: 0.226423}
+  joints: {thumb_j0: 1.3e-05, thumb_j1: 0.238616, thumb_j2: 0.239541, index_j0: -0.000137, index_j1: 0.109289, index_j2: 0.010905,
+    middle_j0: -0.000175, middle_j1: 0.116583, middle_j2: 0.01767, ring_j0: -0.000275, ring_j1: 0.109131, ring_j2: 0.010524,
+    little_j0: 0.002374, little_j1: 0.311383, little_j2: 0.212845}
   X_WO:
-    xyz: [0.124769, 0.000182, 0.075095]
-    rpy_deg: [-139.678, 89.9917, 40.3245]
+    xyz: [0.124997, -0.000127, 0.075039]
+    rpy_deg: [165.5529, 89.903, -14.4193]

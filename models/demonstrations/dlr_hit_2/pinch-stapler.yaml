@@ -32,9 +32,9 @@ approach:
   X_WH:
     xyz: [0.137, -0.022, 0.225]
     rpy_deg: [180.0, -0.0, 180.0]
-  joints: {thumb_j0: -0.000259, thumb_j1: 0.362037, thumb_j2: 0.36288, index_j0: 2.5e-05, index_j1: 0.110244, index_j2: 0.011419,
-    middle_j0: -1.3e-05, middle_j1: 0.116733, middle_j2: 0.017638, ring_j0: -4.5e-05, ring_j1: 0.109386, ring_j2: 0.010394,
-    little_j0: -0.000111, little_j1: 0.113532, little_j2: 0.014541}
+  joints: {thumb_j0: -0.000108, thumb_j1: 0.363388, thumb_j2: 0.36412, index_j0: 0.0, index_j1: 0.108658, index_j2: 0.009835,
+    middle_j0: -2.1e-05, middle_j1: 0.115119, middle_j2: 0.015991, ring_j0: 0.0, ring_j1: 0.107558, ring_j2: 0.008501,
+    little_j0: -5.4e-05, little_j1: 0.111953, little_j2: 0.012938}
   X_WO:
-    xyz: [0.099947, 0.000233, 0.000757]
-    rpy_deg: [0.0405, -0.0662, 89.9771]
+    xyz: [0.100207, -0.00015, 0.000679]
+    rpy_deg: [-0.0573, -0.0198, 90.0057]

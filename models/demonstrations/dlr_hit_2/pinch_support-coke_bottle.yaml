@@ -3,7 +3,8 @@
 name: pinch_support-coke_bottle
 hand: dlr_hit_2
 grasp_type: pinch_support
-source: 'recorded in Drake simulation by grasp-transfer record (fingers touching at h_g: index, middle, thumb)'
+source: 'recorded in Drake simulation by grasp-transfer record (fingers stopped by contact at h_g: index, middle,
+  thumb)'
 grip_fingers: [thumb, index, middle]
 object_motion: [0.0, 0.0795]
 object:
@@ -31,9 +32,9 @@ approach:
   X_WH:
     xyz: [0.052, 0.022, 0.29]
     rpy_deg: [180.0, -0.0, 0.0]
-  joints: {thumb_j0: 5.0e-06, thumb_j1: 0.19192, thumb_j2: 0.192669, index_j0: -0.00012, index_j1: 0.115072, index_j2: 0.015977,
-    middle_j0: 0.000209, middle_j1: 0.11861, middle_j2: 0.019735, ring_j0: -0.0, ring_j1: 0.1, ring_j2: 0.0, little_j0: -0.0,
+  joints: {thumb_j0: 5.0e-06, thumb_j1: 0.192823, thumb_j2: 0.193569, index_j0: -0.000104, index_j1: 0.11372, index_j2: 0.014641,
+    middle_j0: 0.00016, middle_j1: 0.11714, middle_j2: 0.018094, ring_j0: -0.0, ring_j1: 0.1, ring_j2: 0.0, little_j0: -0.0,
     little_j1: 0.1, little_j2: 0.0}
   X_WO:
-    xyz: [0.100198, 8.5e-05, -8.6e-05]
-    rpy_deg: [0.0808, -0.1258, -0.0058]
+    xyz: [0.099811, -2.0e-06, 3.9e-05]
+    rpy_deg: [0.0228, -0.0085, 0.005]

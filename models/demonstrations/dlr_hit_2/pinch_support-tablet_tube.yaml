@@ -6,7 +6,7 @@ grasp_type: pinch_support
 source: 'recorded in Drake simulation by grasp-transfer record (fingers stopped by contact at h_g: index, middle,
   thumb)'
 grip_fingers: [thumb, index, middle]
-object_motion: [0.0008, 2.1644]
+object_motion: [0.0008, 1.9956]
 object:
   id: tablet_tube
   rest_pose: 0
@@ -32,9 +32,9 @@ approach:
   X_WH:
     xyz: [0.073, 0.02, 0.232]
     rpy_deg: [180.0, -0.0, 0.0]
-  joints: {thumb_j0: -0.000883, thumb_j1: 0.513633, thumb_j2: 0.364982, index_j0: -0.000422, index_j1: 0.114693,
-    index_j2: 0.01615, middle_j0: 0.000694, middle_j1: 0.099982, middle_j2: 0.002085, ring_j0: 0.0, ring_j1: 0.1,
+  joints: {thumb_j0: -0.000845, thumb_j1: 0.513198, thumb_j2: 0.364539, index_j0: -1.0e-05, index_j1: 0.114788,
+    index_j2: 0.016118, middle_j0: 0.000735, middle_j1: 0.099795, middle_j2: 0.001969, ring_j0: 0.0, ring_j1: 0.1,
     ring_j2: 0.0, little_j0: 0.0, little_j1: 0.1, little_j2: 0.0}
   X_WO:
-    xyz: [0.10065, -0.000159, 0.000411]
-    rpy_deg: [-0.1626, -1.718, 1.3073]
+    xyz: [0.10063, -6.7e-05, 0.000398]
+    rpy_deg: [-0.057, -1.6555, 1.1086]

@@ -6,7 +6,7 @@ grasp_type: power
 source: 'recorded in Drake simulation by grasp-transfer record (fingers stopped by contact at h_g: index, little,
   middle, ring, thumb)'
 grip_fingers: [thumb, index, middle, ring, little]
-object_motion: [0.0, 0.0876]
+object_motion: [0.0002, 0.5155]
 object:
   id: coke_bottle
   rest_pose: 0
@@ -32,9 +32,9 @@ approach:
   X_WH:
     xyz: [0.09, -0.051, 0.11]
     rpy_deg: [90.0, -0.0, 90.0]
-  joints: {thumb_j0: -0.000149, thumb_j1: 0.116736, thumb_j2: 0.120735, index_j0: 2.4e-05, index_j1: 0.215965, index_j2: 0.119768,
-    middle_j0: -2.4e-05, middle_j1: 0.262766, middle_j2: 0.170684, ring_j0: -3.9e-05, ring_j1: 0.221271, ring_j2: 0.12679,
-    little_j0: -1.7e-05, little_j1: 0.119514, little_j2: 0.023206}
+  joints: {thumb_j0: -8.3e-05, thumb_j1: 0.118045, thumb_j2: 0.121639, index_j0: 3.9e-05, index_j1: 0.214362, index_j2: 0.118779,
+    middle_j0: -3.7e-05, middle_j1: 0.261109, middle_j2: 0.168975, ring_j0: -5.4e-05, ring_j1: 0.219667, ring_j2: 0.124152,
+    little_j0: 4.0e-06, little_j1: 0.118385, little_j2: 0.021931}
   X_WO:
-    xyz: [0.249933, -0.000212, -0.000152]
-    rpy_deg: [0.0322, -0.0759, -0.0545]
+    xyz: [0.250111, -0.000275, -0.000158]
+    rpy_deg: [0.0293, -0.0797, 0.4541]

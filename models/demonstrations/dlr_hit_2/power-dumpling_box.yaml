@@ -3,10 +3,10 @@
 name: power-dumpling_box
 hand: dlr_hit_2
 grasp_type: power
-source: 'recorded in Drake simulation by grasp-transfer record (fingers touching at h_g: index, little, middle,
-  ring, thumb)'
+source: 'recorded in Drake simulation by grasp-transfer record (fingers stopped by contact at h_g: index, little,
+  middle, ring, thumb)'
 grip_fingers: [thumb, index, middle, ring, little]
-object_motion: [0.0004, 0.0092]
+object_motion: [0.0004, 0.0078]
 object:
   id: dumpling_box
   rest_pose: 2
@@ -32,9 +32,9 @@ approach:
   X_WH:
     xyz: [0.1, -0.045, 0.23]
     rpy_deg: [180.0, -0.0, 90.0]
-  joints: {thumb_j0: -0.000116, thumb_j1: 0.135232, thumb_j2: 0.142271, index_j0: 0.000105, index_j1: 0.128812,
-    index_j2: 0.029967, middle_j0: 6.1e-05, middle_j1: 0.136044, middle_j2: 0.037044, ring_j0: 6.0e-06, ring_j1: 0.128566,
-    ring_j2: 0.029505, little_j0: -3.2e-05, little_j1: 0.106159, little_j2: 0.007205}
+  joints: {thumb_j0: -0.000146, thumb_j1: 0.138238, thumb_j2: 0.145242, index_j0: 0.00011, index_j1: 0.127645, index_j2: 0.028778,
+    middle_j0: 7.0e-05, middle_j1: 0.134876, middle_j2: 0.035851, ring_j0: 3.0e-06, ring_j1: 0.127404, ring_j2: 0.028626,
+    little_j0: -2.5e-05, little_j1: 0.105193, little_j2: 0.006306}
   X_WO:
-    xyz: [0.099952, -0.025018, 0.050334]
-    rpy_deg: [-89.9866, 0.0005, 0.0532]
+    xyz: [0.100093, -0.025163, 0.050321]
+    rpy_deg: [-90.0357, -0.0365, 0.0343]

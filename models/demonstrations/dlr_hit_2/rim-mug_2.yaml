@@ -32,9 +32,9 @@ approach:
   X_WH:
     xyz: [0.0265, 0.022, 0.226]
     rpy_deg: [180.0, -0.0, 0.0]
-  joints: {thumb_j0: -2.0e-06, thumb_j1: 0.843882, thumb_j2: 0.24475, index_j0: -0.000122, index_j1: 0.104601, index_j2: 0.005761,
-    middle_j0: 3.2e-05, middle_j1: 0.109177, middle_j2: 0.010266, ring_j0: 0.00035, ring_j1: 0.197506, ring_j2: 0.098882,
-    little_j0: 0.0, little_j1: 0.406691, little_j2: 0.306424}
+  joints: {thumb_j0: -1.0e-05, thumb_j1: 0.843877, thumb_j2: 0.244723, index_j0: -0.000127, index_j1: 0.104623,
+    index_j2: 0.005765, middle_j0: 5.4e-05, middle_j1: 0.109208, middle_j2: 0.010277, ring_j0: 0.000329, ring_j1: 0.197495,
+    ring_j2: 0.098877, little_j0: -0.0, little_j1: 1.160661, little_j2: 1.06066}
   X_WO:
-    xyz: [0.083205, -0.000241, 0.000413]
-    rpy_deg: [-0.0445, 0.2551, 0.0375]
+    xyz: [0.083206, -0.000241, 0.000413]
+    rpy_deg: [-0.0445, 0.255, 0.0375]

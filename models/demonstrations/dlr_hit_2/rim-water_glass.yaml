@@ -3,9 +3,9 @@
 name: rim-water_glass
 hand: dlr_hit_2
 grasp_type: rim
-source: 'recorded in Drake simulation by grasp-transfer record (fingers touching at h_g: index, thumb)'
+source: 'recorded in Drake simulation by grasp-transfer record (fingers stopped by contact at h_g: index, thumb)'
 grip_fingers: [thumb, index]
-object_motion: [0.0001, 0.0024]
+object_motion: [0.0001, 0.0023]
 object:
   id: water_glass
   rest_pose: 0
@@ -33,9 +33,9 @@ approach:
   X_WH:
     xyz: [-0.003, 0.04, 0.245]
     rpy_deg: [180.0, -0.0, 0.0]
-  joints: {thumb_j0: 0.000211, thumb_j1: 0.097238, thumb_j2: 0.104489, index_j0: 2.8e-05, index_j1: 0.493154, index_j2: 0.815449,
-    middle_j0: -0.0, middle_j1: 0.686692, middle_j2: 1.006424, ring_j0: -0.0, ring_j1: 0.686692, ring_j2: 1.006424,
-    little_j0: -0.0, little_j1: 0.686692, little_j2: 1.006424}
+  joints: {thumb_j0: 0.000191, thumb_j1: 0.097268, thumb_j2: 0.104489, index_j0: 2.0e-06, index_j1: 0.493143, index_j2: 0.815444,
+    middle_j0: -0.0, middle_j1: 1.44066, middle_j2: 1.134464, ring_j0: -0.0, ring_j1: 1.44066, ring_j2: 1.134464,
+    little_j0: -0.0, little_j1: 1.44066, little_j2: 1.134464}
   X_WO:
-    xyz: [0.100106, -9.1e-05, 0.000277]
-    rpy_deg: [-0.0008, -0.0545, 0.0038]
+    xyz: [0.100106, -9.2e-05, 0.000276]
+    rpy_deg: [-0.0009, -0.0544, 0.0037]

@@ -3,9 +3,10 @@
 name: top-mug_1
 hand: dlr_hit_2
 grasp_type: top
-source: 'recorded in Drake simulation by grasp-transfer record (fingers touching at h_g: index, middle, ring, thumb)'
+source: 'recorded in Drake simulation by grasp-transfer record (fingers stopped by contact at h_g: index, middle,
+  ring, thumb)'
 grip_fingers: [thumb, index, middle, ring]
-object_motion: [0.0002, 0.2745]
+object_motion: [0.0002, 0.251]
 object:
   id: mug_1
   rest_pose: 0
@@ -31,9 +32,9 @@ approach:
   X_WH:
     xyz: [0.154, -0.0415, 0.235]
     rpy_deg: [180.0, -0.0, 180.0]
-  joints: {thumb_j0: -0.011112, thumb_j1: -2.0e-06, thumb_j2: 0.009081, index_j0: -0.000319, index_j1: 0.104941,
-    index_j2: 0.007032, middle_j0: 0.000106, middle_j1: 0.106377, middle_j2: 0.007943, ring_j0: 0.000271, ring_j1: 0.193721,
-    ring_j2: 0.095039, little_j0: -0.0, little_j1: 0.406691, little_j2: 0.306424}
+  joints: {thumb_j0: -0.009586, thumb_j1: -2.0e-06, thumb_j2: 0.004766, index_j0: -0.000117, index_j1: 0.10357,
+    index_j2: 0.006313, middle_j0: 0.000203, middle_j1: 0.105046, middle_j2: 0.006873, ring_j0: 0.000638, ring_j1: 0.192681,
+    ring_j2: 0.094384, little_j0: -0.0, little_j1: 1.160661, little_j2: 1.06066}
   X_WO:
-    xyz: [0.099622, -0.020669, -0.000665]
-    rpy_deg: [0.1004, 0.2916, 89.9977]
+    xyz: [0.09983, -0.02066, -0.000366]
+    rpy_deg: [0.083, 0.2677, 89.9917]
