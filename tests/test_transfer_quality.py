@@ -40,16 +40,6 @@ def _pose_error(X_a: np.ndarray, X_b: np.ndarray) -> tuple[float, float]:
     return dp, float(np.degrees(Rotation.from_matrix(X_a[:3, :3].T @ X_b[:3, :3]).magnitude()))
 
 
-def _half_turn_about_handle(X_WO: np.ndarray, height: float) -> np.ndarray:
-    """A cup's half turn about the horizontal axis through its handle (object x, at the handle's
-    mid-height): it maps the handle and the wall around it onto themselves (only the rim and the
-    base, far from a handle grasp, tell the two apart)."""
-    S = np.eye(4)
-    S[:3, :3] = Rotation.from_euler("x", np.pi).as_matrix()
-    S[2, 3] = 2 * 0.53 * height  # the handle's mid-height (pipeline.objects._cup)
-    return X_WO @ S @ np.linalg.inv(X_WO)
-
-
 def _error_up_to(X: np.ndarray, X_d: np.ndarray, symmetries) -> tuple[float, float]:
     """The smallest pose error, by error / (1 cm, 10 deg), over the symmetries' images of X_d."""
     errors = [_pose_error(X, S @ X_d) for S in symmetries]
@@ -80,14 +70,12 @@ def _turns(X_WO: np.ndarray, step_deg: float = 0.5) -> list:
 def test_self_transfer_lands_on_the_demonstration(demo_name, symmetry, tol_m):
     """Learned and planned on the same object in the same place: the best cluster is within 1 cm and
     10 degrees of the demonstrated wrist pose, up to the object's symmetry (the glass and the bottle
-    are surfaces of revolution; the mug's handle has a half-turn symmetry)."""
+    are surfaces of revolution)."""
     demo = load_demonstration(demo_name)
     X_WO = _pose_matrix(demo.point("h_g").X_WO)
     X_d = _pose_matrix(demo.point("h_g").X_WH)
-    if symmetry == "turns":
-        symmetries = _turns(X_WO)
-    else:
-        symmetries = [np.eye(4), _half_turn_about_handle(X_WO, load_object(demo.object.id).mesh.bounds[1][2])]
+    assert symmetry == "turns"
+    symmetries = _turns(X_WO)
     for seed in SEEDS:
         result, _, _ = _plan(demo_name, demo.object.id, X_WO, seed)
         best = result.clusters[0]["representative"]
