@@ -239,6 +239,7 @@ def record(demo: Demonstration, scenario, meshcat=None):
     MAX_RECORDED_MOTION before h_g.
     """
     from pipeline.hand import load_hand
+    from pipeline.judge import pose_change
     from pipeline.objects import load_object
     from pipeline.simulate import GraspMotion, UnreachableError, execute_grasp
 
@@ -275,7 +276,7 @@ def record(demo: Demonstration, scenario, meshcat=None):
     stopped = set(execution.result.stopped_fingers) | set(touching)
     if not stopped:
         raise UserError(f"demonstration {demo.name}: the hand touches nothing when it closes")
-    moved_m, moved_deg = _pose_change(X_WO, X_WO_act)
+    moved_m, moved_deg = pose_change(X_WO, X_WO_act)
     if moved_m > MAX_RECORDED_MOTION[0] or moved_deg > MAX_RECORDED_MOTION[1]:
         raise UserError(
             f"demonstration {demo.name}: the object moved {1000 * moved_m:.1f} mm and {moved_deg:.1f} degrees "
@@ -331,13 +332,6 @@ def _check_preshape_clear(demo, scenario, model, X_WO, X_WH, q_open) -> None:
                 f"demonstration {demo.name}: the open hand lies {1000 * -d:.1f} mm inside the {b} at the grasp "
                 f"(at most {1000 * MAX_PRESHAPE_PENETRATION:.0f} mm): open the pre-shape or move the wrist"
             )
-
-
-def _pose_change(X_a: np.ndarray, X_b: np.ndarray) -> tuple[float, float]:
-    """(translation m, rotation deg) from pose X_a to X_b (4, 4)."""
-    R = X_a[:3, :3].T @ X_b[:3, :3]
-    angle = np.degrees(np.arccos(np.clip((np.trace(R) - 1) / 2, -1.0, 1.0)))
-    return float(np.linalg.norm(X_b[:3, 3] - X_a[:3, 3])), float(angle)
 
 
 def execute_demonstration(demo: Demonstration, scenario, meshcat=None, **kwargs):

@@ -51,6 +51,13 @@ class Physics:
     mass_scale: float = 1.0
 
 
+def pose_change(X_a: np.ndarray, X_b: np.ndarray) -> tuple[float, float]:
+    """(translation m, rotation deg) from pose X_a to X_b (4, 4): how far an object moved."""
+    R = X_a[:3, :3].T @ X_b[:3, :3]
+    angle = np.degrees(np.arccos(np.clip((np.trace(R) - 1) / 2, -1.0, 1.0)))
+    return float(np.linalg.norm(X_b[:3, 3] - X_a[:3, 3])), float(angle)
+
+
 def draw_physics(config: EvaluationConfig, rng: np.random.Generator) -> Physics:
     """Returns the judge's physics for one trial, drawn from the configured ranges."""
     lo, hi = config.object_friction

@@ -22,7 +22,7 @@ from pydrake.systems.primitives import TrajectorySource
 from pipeline.closing import HandCloser
 from pipeline.errors import UserError
 from pipeline.hand import load_hand
-from pipeline.judge import DISTURBANCE_DIRECTIONS, EvaluationConfig, Physics, failure_mode
+from pipeline.judge import DISTURBANCE_DIRECTIONS, EvaluationConfig, Physics, failure_mode, pose_change
 from pipeline.objects import cylinder_sdf
 from pipeline.scene import actuated_order, build_station, pose_to_transform
 from pipeline.trajectory import JointPlan, distinct_knots, grasp_plan, spline
@@ -215,13 +215,6 @@ def execute_grasp(
     return execution
 
 
-def _motion_of(X_a: np.ndarray, X_b: np.ndarray) -> tuple[float, float]:
-    """(translation m, rotation deg) from pose X_a to X_b (4, 4)."""
-    R = X_a[:3, :3].T @ X_b[:3, :3]
-    angle = np.degrees(np.arccos(np.clip((np.trace(R) - 1) / 2, -1.0, 1.0)))
-    return float(np.linalg.norm(X_b[:3, 3] - X_a[:3, 3])), float(angle)
-
-
 def execute_plan(
     scenario,
     object_model: str,
@@ -357,8 +350,8 @@ def execute_plan(
             diagram.ForcedPublish(context)
         html = meshcat.StaticHtml()
     gripping = sum(1 for f in forces.values() if f >= judge.grip_force_n)
-    pushed = _motion_of(X_WO0, poses.get("squeeze", X_WO0))[0]
-    moved_m, moved_deg = _motion_of(poses.get("close", X_WO0), poses.get("squeeze", X_WO0))
+    pushed = pose_change(X_WO0, poses.get("squeeze", X_WO0))[0]
+    moved_m, moved_deg = pose_change(poses.get("close", X_WO0), poses.get("squeeze", X_WO0))
     mode = failure_mode(judge, lift, lifted_z, len(fingers), gripping, pushed)
     disturbance_m = survived = None
     if t_disturb > t_end:

@@ -13,26 +13,25 @@ from pipeline.scenario import load_scenario
 SMALL = "{planning: {optimise: {candidates: 60, initial_samples: 600, steps: 40}, query: {n_kernels: 2000}}}"
 
 
-@pytest.fixture(scope="module")
-def handle():
+def _on_its_own_object(demo_name: str):
+    """(scenario, demo, learned, p, n): a demonstration learned, and its object's cloud where it was."""
     scenario = load_scenario(text=SMALL)
-    demo = load_demonstration("handle-mug_1")
+    demo = load_demonstration(demo_name)
     learned = learn(demo, scenario)
-    obj = load_object("mug_1")
+    obj = load_object(demo.object.id)
     X_WO = _pose_matrix(demo.point("h_g").X_WO)
     p, n = object_cloud(obj, X_WO, np.random.default_rng(0), spacing=scenario.planning.cloud_spacing)
     return scenario, demo, learned, p, n
+
+
+@pytest.fixture(scope="module")
+def handle():
+    return _on_its_own_object("handle-mug_1")
 
 
 @pytest.fixture(scope="module")
 def pinch():
-    scenario = load_scenario(text=SMALL)
-    demo = load_demonstration("pinch-coke_bottle")
-    learned = learn(demo, scenario)
-    obj = load_object("coke_bottle")
-    X_WO = _pose_matrix(demo.point("h_g").X_WO)
-    p, n = object_cloud(obj, X_WO, np.random.default_rng(0), spacing=scenario.planning.cloud_spacing)
-    return scenario, demo, learned, p, n
+    return _on_its_own_object("pinch-coke_bottle")
 
 
 def test_query_density_scores_the_demonstrated_link_pose_high(pinch):
