@@ -314,11 +314,22 @@ class Workcell:
         if self.arm_violation(q, q_hand, clearance + margin) is None:
             return q, None
         why = self.arm_violation(q, q_hand, clearance)
-        for room in ([clearance + margin] if margin > 0 else []) + [clearance]:
-            q_clear = self.solve_ik(X_WH, q_hand, q, room, restarts=restarts, rng=rng, near=near)
-            if q_clear is not None and self.arm_violation(q_clear, q_hand, clearance) is None:
-                return q_clear, None
+        q_clear = self.resolve_clear(X_WH, q_hand, q, clearance, margin, restarts=restarts, rng=rng, near=near)
+        if q_clear is not None:
+            return q_clear, None
         return (q, None) if why is None else (None, why)
+
+    def resolve_clear(
+        self, X_WH, q_hand, q_seed, clearance: float, margin: float, restarts: int = 4, rng=None, near: bool = False
+    ) -> np.ndarray | None:
+        """Arm joints from q_seed that keep the wrist at X_WH (4, 4), solved with clearance + margin
+        from everything where that succeeds, else with the clearance alone; None when neither leaves
+        the arm `clearance` clear."""
+        for room in ([clearance + margin] if margin > 0 else []) + [clearance]:
+            q_clear = self.solve_ik(X_WH, q_hand, q_seed, room, restarts=restarts, rng=rng, near=near)
+            if q_clear is not None and self.arm_violation(q_clear, q_hand, clearance) is None:
+                return q_clear
+        return None
 
     def solve_approach(
         self, X_pre, X_WH, q_pre, q_grasp, q_hand, samples: int, max_step: float, restarts: int = 4, rng=None
@@ -426,11 +437,10 @@ def _motion_for(workcell, cfg: RefineConfig, motion, X_WH, q, X_pre, q_open, fin
     # The arm with room to spare around the grasp, so that the approach's poses have clear
     # configurations near it.
     if workcell.arm_violation(q_grasp, q_open, cfg.clearance + cfg.arm_margin) is not None:
-        for room in (cfg.clearance + cfg.arm_margin, cfg.clearance):
-            q_clear = workcell.solve_ik(X_WH, q_open, q_grasp, room, restarts=restarts, rng=rng, near=True)
-            if q_clear is not None and workcell.arm_violation(q_clear, q_open, cfg.clearance) is None:
-                q_grasp = q_clear
-                break
+        q_clear = workcell.resolve_clear(
+            X_WH, q_open, q_grasp, cfg.clearance, cfg.arm_margin, restarts=restarts, rng=rng, near=True
+        )
+        q_grasp = q_grasp if q_clear is None else q_clear
     why = workcell.violation(q_grasp, q_open, cfg.clearance, cfg.grasp_penetration, cfg.table_penetration)
     if why is not None:
         return None, why + " at the grasp"
