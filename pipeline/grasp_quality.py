@@ -39,8 +39,10 @@ class HoldConfig:
     # The push the grasp must resist beyond gravity, m/s^2 times the nominal mass, along +-x, +-y,
     # +-z: the disturbance test's (pipeline.judge).
     disturbance_accel: float = 10.0
-    # Step (rad) along a finger's closing path when predicting where contact stops it.
+    # Step (rad) along a finger's closing path, beyond the contact configuration, when predicting
+    # where contact stops it; and configurations on the way there from the arrival opening.
     step: float = 0.02
+    sweep_steps: int = 8
     # The palm counts as a contact within this distance (m) of the surface at the grasp, pressing
     # with at most palm_force (N).
     palm_reach: float = 0.003
@@ -139,10 +141,15 @@ def _patch(tree, p_WO, n_WO, points, spacing):
     return p_WO[k], n_WO[k]
 
 
-def assess(problem, X_WH: np.ndarray, q: np.ndarray, fingers: list[str], config: HoldConfig) -> Holdability:
+def assess(
+    problem, X_WH: np.ndarray, q: np.ndarray, fingers: list[str], config: HoldConfig, openings: np.ndarray | None = None
+) -> Holdability:
     """Returns the Holdability of candidates X_WH (n, 4, 4), q (n, D) of an optimisation problem
     (pipeline.optimise.Problem: its kinematics, probes and the perceived surface): the closing
-    fingers `fingers` close from q along their flexion directions until they reach the surface."""
+    fingers `fingers` close as the hand's controller closes them, from the arrival opening (openings
+    (n,), fractions of the demonstrated opening; None: from q) to q and on along their flexion
+    directions, until they reach the surface; a finger that reaches the table top first stops there
+    and holds nothing."""
     kin, scorer = problem.kin, problem.scorer
     hand = kin.hand
     n = len(q)
@@ -156,6 +163,12 @@ def assess(problem, X_WH: np.ndarray, q: np.ndarray, fingers: list[str], config:
     probes = problem.probes
     finger_links = {f.name: [link_index[name] for name in f.links] for f in hand.fingers}
     steps = np.arange(0.0, closing.max_travel + 1e-9, config.step)
+    # The way from the arrival opening to q: fractions of the opening still to close.
+    left = np.linspace(1.0, 0.0, config.sweep_steps, endpoint=False)
+    o = np.zeros(n) if openings is None or problem.approach is None else np.nan_to_num(np.asarray(openings, float))
+    to_open = np.zeros(q.shape[1]) if problem.approach is None else np.asarray(problem.approach[1], float)
+    sweep = q[:, None, :] + (o[:, None, None] * left[None, :, None]) * to_open  # (n, sweep_steps, D)
+    table_z = problem.config.table_z
     contacts = [[] for _ in range(n)]
     reached = [[] for _ in range(n)]
 
@@ -167,20 +180,27 @@ def assess(problem, X_WH: np.ndarray, q: np.ndarray, fingers: list[str], config:
         if not links:
             continue
         # (n, S, D): each candidate's configurations along this finger's closing path.
-        path = kin.clamp(q[:, None, :] + steps[None, :, None] * d)
-        X = kin.links(np.repeat(X_WH, len(steps), axis=0), path.reshape(-1, q.shape[1]))
-        X = X.reshape(n, len(steps), len(hand.links), 4, 4)
-        pts, gaps = [], []
+        path = kin.clamp(np.concatenate([sweep, q[:, None, :] + steps[None, :, None] * d], axis=1))
+        S = path.shape[1]
+        X = kin.links(np.repeat(X_WH, S, axis=0), path.reshape(-1, q.shape[1]))
+        X = X.reshape(n, S, len(hand.links), 4, 4)
+        pts, gaps, lows = [], [], []
         for li in links:
             R, t = X[:, :, li, :3, :3], X[:, :, li, :3, 3]
             pl = np.einsum("nsij,kj->nski", R, probes.centres[li]) + t[:, :, None, :]  # (n, S, k, 3)
+            r = probes.radii[li]
             pts.append(pl)
-            gaps.append(scorer.grid(pl) - probes.radii[li])
+            gaps.append(scorer.grid(pl) - r)
+            # A box corner's probe (radius TABLE_ONLY, negative) is a point for the table.
+            lows.append(pl[..., 2] - np.maximum(r, 0.0))
         pts, gaps = np.concatenate(pts, axis=2), np.concatenate(gaps, axis=2)  # (n, S, K, 3), (n, S, K)
         touch = gaps.min(axis=2) <= 0.0
+        on_table = np.concatenate(lows, axis=2).min(axis=2) < table_z
         root = X[:, 0, links[0], :3, 3]
         for i in np.nonzero(touch.any(axis=1))[0]:
             s_i = int(np.argmax(touch[i]))
+            if on_table[i, :s_i].any():
+                continue  # the table stops the finger before it reaches the object
             near = gaps[i, s_i] <= config.patch
             p_c, n_c = _patch(tree, problem.p_WO, problem.n_WO, pts[i, s_i][near], config.patch_spacing)
             lever = max(config.min_lever, float(np.linalg.norm(p_c.mean(axis=0) - root[i])))

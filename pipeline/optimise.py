@@ -60,6 +60,11 @@ class OptimiseConfig:
     # than the localisation error); narrower ones under a low object, down to 0 (the hand arrives at
     # its contact configuration).
     arrival_openings: list[float] = dataclasses.field(default_factory=lambda: [1.0, 1.5, 2.0, 0.75, 0.5, 0.25, 0.0])
+    # The closing fingers sweep from the arrival opening to the contact configuration along a line in
+    # joint space; a fingertip's arc can dip below both ends (measured: a DLR Hand II index, arriving
+    # at 1.5 of the opening for a low pinch, touched the table halfway and stopped there, 0 N on the
+    # tube). The hand at these fractions of each opening stays above the table too.
+    closing_sweep: list[float] = dataclasses.field(default_factory=lambda: [0.25, 0.5, 0.75])
     # Depth (m) a probe may press into the object for free: a demonstrated grip presses its fingers in
     # by about this much (point contact), and the probes approximate the links' shapes to a
     # millimetre or so. (The table has no such tolerance.)
@@ -318,9 +323,10 @@ def arrival_openings(problem: Problem, X_WH: np.ndarray, q: np.ndarray) -> tuple
     """Returns (opening (n,), clear (n,) bool) of candidates X_WH (n, 4, 4), q (n, D): the first of
     config.arrival_openings with which each candidate's hand, opened by that fraction of the
     demonstrated h_t - h_g, keeps every link above the table and out of the object (beyond the
-    approach's tolerance) at the pre-grasp and at the grasp wrist pose. Where no opening is clear of
-    the object, the first clear of the table and `clear` False; NaN where even the contact
-    configuration q is below the table."""
+    approach's tolerance) at the pre-grasp and at the grasp wrist pose, and above the table all along
+    its closing sweep (config.closing_sweep) at the grasp. Where no opening is clear of the object,
+    the first clear of the table and `clear` False; NaN where even the contact configuration q is
+    below the table."""
     cfg = problem.config
     n = len(q)
     out, clear = np.full(n, np.nan), np.zeros(n, bool)
@@ -337,9 +343,13 @@ def arrival_openings(problem: Problem, X_WH: np.ndarray, q: np.ndarray) -> tuple
         idx = np.nonzero(todo)[0]
         full = problem.kin.full_joints(problem.kin.clamp(q[idx] + o * opening))
         ok = np.ones(len(idx), bool)
+        swept = np.ones(len(idx), bool)
+        for f in cfg.closing_sweep if o > 0.0 else ():
+            mid = problem.kin.full_joints(problem.kin.clamp(q[idx] + f * o * opening))
+            swept &= problem.scorer(X_WH[idx], mid, cfg.table_z, densities=False)[2] <= 0.0
         for X in (X_WH[idx], X_pre[idx]):
             _, into, below = problem.scorer(X, full, cfg.table_z, densities=False)
-            off_table = below <= 0.0
+            off_table = (below <= 0.0) & swept
             first = np.isnan(out[idx]) & off_table & ok
             out[idx[first]] = o
             ok &= off_table & (into <= 0.0)

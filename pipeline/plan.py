@@ -117,7 +117,7 @@ def plan(learned, points: np.ndarray, normals: np.ndarray, scenario, rng: np.ran
         head, tail = clusters[: cfg.hold.candidates], clusters[cfg.hold.candidates :]
         reps = np.array([c["representative"] for c in head])
         fingers = grip_fingers(learned, problem.kin.hand)
-        holdability = assess(problem, X[reps], q[reps], fingers, cfg.hold)
+        holdability = assess(problem, X[reps], q[reps], fingers, cfg.hold, openings[reps])
         reach = min(2, len(fingers))
         order = rank_by_holding(s[reps], holdability, reach, clear[reps]) if cfg.hold.rank else np.arange(len(reps))
         clusters = [head[i] for i in order] + tail

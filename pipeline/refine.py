@@ -55,6 +55,10 @@ class RefineConfig:
     ik_restarts: int = 5
     # Wrist poses checked along the lift (the arm carrying the closed hand must not fold into it).
     lift_samples: int = 2
+    # Hand configurations checked against the table along the fingers' closing sweep, as fractions
+    # of the way from the contact configuration back to the arrival opening (the fingers touch the
+    # object on the way by design; a finger that touches the table stops there).
+    closing_sweep: list[float] = dataclasses.field(default_factory=lambda: [0.25, 0.5, 0.75])
 
 
 @dataclasses.dataclass
@@ -427,6 +431,10 @@ def _motion_for(workcell, cfg: RefineConfig, motion, X_WH, q, X_pre, q_open, fin
         why = free.violation(X, q_open, cfg.approach_penetration, cfg.table_penetration)
         if why is not None:
             return None, why + " on the approach"
+    for f in cfg.closing_sweep:
+        why = free.violation(X_WH, q + f * (np.asarray(q_open) - q), np.inf, cfg.table_penetration)
+        if why is not None:
+            return None, why + " in the closing"
     # Reachability first, so that an unreachable pose says so (and not "collision").
     q_grasp = workcell.solve_ik(X_WH, q_open, home, None, restarts=restarts, rng=rng)
     if q_grasp is None:

@@ -167,10 +167,11 @@ def test_no_returned_candidate_has_a_link_below_the_table(glass_plan):
     scenario, learned, result = glass_plan
     kin, probes = hand_setup(learned.hand_id)
     opening = learned.hand_model.h_t_ - learned.hand_model.h_g_
-    q_arrive = kin.clamp(result.q + result.openings[:, None] * opening)
     from pipeline.optimise import TABLE_ONLY
 
-    for q in (result.q, q_arrive):
+    # Closed, arriving, and on the closing fingers' sweep from one to the other.
+    for f in [0.0, *scenario.planning.optimise.closing_sweep, 1.0]:
+        q = kin.clamp(result.q + f * result.openings[:, None] * opening)
         X_WL = kin.links(result.X_WH, q)
         lowest = np.inf
         for i, (c, r) in enumerate(zip(probes.centres, probes.radii, strict=True)):
@@ -180,6 +181,29 @@ def test_no_returned_candidate_has_a_link_below_the_table(glass_plan):
                 lowest = min(lowest, float(z.min()))
         assert lowest >= -1e-9, lowest
     assert set(np.unique(result.openings)) <= set(scenario.planning.optimise.arrival_openings)
+
+
+@pytest.mark.slow
+def test_a_finger_that_the_table_stops_holds_nothing(glass_plan):
+    """The holdability prediction closes each finger from the hand's arrival opening, as the
+    controller does, and a finger that meets the table top on the way stops there: with the table
+    raised to the cup's rim, fingers that reached the cup reach nothing."""
+    import copy
+
+    from pipeline.grasp_quality import assess
+    from pipeline.plan import grip_fingers
+
+    scenario, learned, result = glass_plan
+    reps = np.array([c["representative"] for c in result.clusters[:8]])
+    fingers = grip_fingers(learned, result.problem.kin.hand)
+    args = (result.X_WH[reps], result.q[reps], fingers, scenario.planning.hold, result.openings[reps])
+    low = assess(result.problem, *args)
+    assert sum(map(len, low.reached)) >= 2 * len(reps) // 2, low.reached
+    raised = copy.copy(result.problem)
+    raised.config = dataclasses.replace(raised.config, table_z=float(result.problem.p_WO[:, 2].max()))
+    high = assess(raised, *args)
+    assert sum(map(len, high.reached)) < sum(map(len, low.reached)) / 2, (low.reached, high.reached)
+    assert high.holds.sum() <= low.holds.sum()
 
 
 @pytest.mark.slow
