@@ -139,18 +139,26 @@ def cmd_learn(args) -> int:
 
 def cmd_record(args) -> int:
     from pipeline.demonstration import demo_path, execute_demonstration, load_demonstration, record, save_demonstration
+    from pipeline.files import check_writable
 
     scenario = _scenario(args)
     demo = load_demonstration(args.demo, scenario.hand)
+    # A recording goes where --out says, by default a new file in the working directory; only
+    # --replace writes over the demonstration's own file (the installed library's included).
+    if args.replace and args.out:
+        raise UserError("--replace writes over the demonstration's own file; give --out or --replace, not both")
+    if args.replace:
+        out = demo_path(args.demo, scenario.hand)
+    else:
+        out = Path(args.out) if args.out else Path(f"{demo.name}.yaml")
+    check_writable(out, "--out")
     if args.interactive:
         from pipeline.visualise import InteractiveRecorder, start_meshcat
 
-        out = Path(args.out) if args.out else demo_path(args.demo, args.hand)
         InteractiveRecorder(demo, scenario, start_meshcat(args.port), out).run()
         return 0
     recorded, execution = record(demo, scenario)
     check = execute_demonstration(recorded, scenario).result
-    out = Path(args.out) if args.out else demo_path(args.demo, args.hand)
     if not check.success and not args.force:
         print(
             f"not saved: executing the recorded demonstration lifted the object {check.lift_m:.3f} m "
@@ -261,7 +269,7 @@ def cmd_bench_fk(args) -> int:
     from pipeline.hand import load_hand
     from pipeline.kinematics import benchmark_fk
 
-    hand = load_hand(args.hand)
+    hand = load_hand(_scenario(args).hand)
     r = benchmark_fk(hand, n=args.n, n_drake=args.n_drake, repeats=args.repeats)
     if args.json:
         print(json.dumps(r, indent=2))
@@ -654,7 +662,8 @@ def build_parser() -> argparse.ArgumentParser:
     _add_scenario_args(p)
     p.add_argument("--demo", required=True, help="demonstration name or file (its `recording` section)")
     p.add_argument("--hand", help="hand id (default: the scenario's, dlr_hit_2)")
-    p.add_argument("--out", help="where to write it (default: over the demonstration's file)")
+    p.add_argument("--out", help="where to write it (default: DEMO_NAME.yaml in the working directory)")
+    p.add_argument("--replace", action="store_true", help="write over the demonstration's own file instead")
     p.add_argument("--force", action="store_true", help="save even when the recorded grasp does not lift")
     p.add_argument("--interactive", action="store_true", help="set the wrist and pre-shape with Meshcat sliders")
     p.add_argument("--port", type=int, help="Meshcat port (localhost only)")
@@ -705,6 +714,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_bench)
 
     p = sub.add_parser("bench-fk", help="benchmark batched hand FK against a loop over Drake")
+    _add_scenario_args(p)
     p.add_argument("--hand", help="hand id (default: the scenario's, dlr_hit_2)")
     p.add_argument("--n", type=int, default=1000, help="configurations for the vectorised FK")
     p.add_argument("--n-drake", type=int, default=200, help="configurations for the Drake loop")

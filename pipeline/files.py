@@ -13,6 +13,24 @@ def _umask() -> int:
     return mask
 
 
+def check_writable(path: Path, what: str = "output") -> Path:
+    """Raises UserError (one line) unless a file can be written at `path`: checked before the work
+    that produces it starts, so that a finished run is never lost to its output path."""
+    from pipeline.errors import UserError
+
+    path = Path(path)
+    if path.is_dir():
+        raise UserError(f"{what} {path} is a folder; give a file name")
+    parent = path.parent
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir():
+        raise UserError(f"{what} {path} cannot be written: {parent} is a file, not a folder")
+    if not os.access(parent, os.W_OK | os.X_OK) or (path.exists() and not os.access(path, os.W_OK)):
+        raise UserError(f"{what} {path} cannot be written (no permission in {parent})")
+    return path
+
+
 def write_text_atomically(path: Path, text: str) -> None:
     """Writes `text` to `path` through a temporary file in the same folder, then renames it."""
     path = Path(path)

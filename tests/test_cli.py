@@ -1,0 +1,51 @@
+"""The command line as a new user meets it: README commands that must run, output paths refused
+before any work starts (one line on stderr, exit code 2)."""
+
+import json
+
+import pytest
+
+from pipeline.cli import main
+
+
+def test_bench_fk_runs_without_naming_a_hand(capsys):
+    # The README's `make bench-fk` runs it bare: the scenario's hand.
+    assert main(["bench-fk", "--n", "20", "--n-drake", "5", "--repeats", "1", "--json"]) == 0
+    r = json.loads(capsys.readouterr().out)
+    assert r["hand"] == "dlr_hit_2" and r["max_abs_error"] < 1e-9
+
+
+@pytest.mark.parametrize("case", ["under a file", "a folder", "replace and out"])
+def test_record_refuses_an_output_it_cannot_write_before_it_simulates(case, tmp_path, capsys, monkeypatch):
+    import pipeline.demonstration as demonstration
+
+    def no_simulation(*a, **k):
+        raise AssertionError("recorded before the output path was checked")
+
+    monkeypatch.setattr(demonstration, "record", no_simulation)
+    blocker = tmp_path / "a_file"
+    blocker.write_text("x")
+    args = {
+        "under a file": ["--out", str(blocker / "new.yaml")],
+        "a folder": ["--out", str(tmp_path)],
+        "replace and out": ["--out", str(tmp_path / "new.yaml"), "--replace"],
+    }[case]
+    assert main(["record", "--demo", "rim-water_glass", *args]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "Traceback" not in err, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a_file"]
+
+
+@pytest.mark.slow
+def test_record_writes_into_the_working_directory_by_default(tmp_path, monkeypatch, capsys):
+    """Without --out a recording is a new file here; the library's own file is left as it was."""
+    from pipeline.demonstration import demo_path, load_demonstration
+
+    library = demo_path("rim-water_glass", "dlr_hit_2")
+    before = library.read_bytes()
+    monkeypatch.chdir(tmp_path)
+    assert main(["record", "--demo", "rim-water_glass"]) == 0
+    out = tmp_path / "rim-water_glass.yaml"
+    assert str(out.name) in capsys.readouterr().out
+    assert load_demonstration(str(out), "dlr_hit_2").name == "rim-water_glass"
+    assert library.read_bytes() == before
