@@ -15,6 +15,40 @@ from pathlib import Path
 from pipeline.errors import UserError
 
 
+class _Parser(argparse.ArgumentParser):
+    """Usage errors in one line on stderr (exit code 2), like every other bad input."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def _at_least(minimum: int):
+    """An argparse type: an integer no smaller than `minimum`."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"not a whole number: {text!r}") from None
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"must be at least {minimum}, not {value}")
+        return value
+
+    parse.__name__ = f"integer >= {minimum}"
+    return parse
+
+
+COUNT = _at_least(1)
+SEED = _at_least(0)
+
+
+def _port(text: str) -> int:
+    value = _at_least(1)(text)
+    if value > 65535:
+        raise argparse.ArgumentTypeError(f"not a port: {value}")
+    return value
+
+
 def _add_scenario_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scenario", metavar="FILE", help="scenario YAML (default: models/scenarios/default.yaml)")
     p.add_argument("--scenario-text", metavar="YAML", help="YAML laid over the scenario, e.g. '{seed: 3}'")
@@ -36,7 +70,7 @@ def _scenario(args):
 
 def _add_verify_arg(p: argparse.ArgumentParser) -> None:
     p.add_argument(
-        "--verify", type=int, metavar="K",
+        "--verify", type=_at_least(0), metavar="K",
         help="simulate the K best feasible candidates on the object as perceived and execute the first that holds "
         "(default: the scenario's, 5; 0: execute the best feasible candidate as it is)",
     )  # fmt: skip
@@ -185,7 +219,7 @@ def cmd_plan(args) -> int:
     from pipeline.plan import object_pose, plan, to_json
 
     scenario = _scenario(args)
-    if args.candidates:
+    if args.candidates is not None:
         opt = scenario.planning.optimise
         opt.initial_samples = max(opt.initial_samples, opt.initial_samples * args.candidates // opt.candidates)
         opt.candidates = args.candidates
@@ -564,7 +598,7 @@ def load_demo_object(demo_name: str, hand_id: str = "dlr_hit_2") -> str:
 def build_parser() -> argparse.ArgumentParser:
     from pipeline.evaluate import PROTOCOLS
 
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="grasp-transfer",
         description="Learn a dexterous grasp from one demonstration and transfer it to novel objects (Drake).",
     )
@@ -573,7 +607,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("demo", help="the main job: learn, transfer to novel objects, refine, simulate, summarise")
     _add_scenario_args(p)
     p.add_argument("--out", default="results", help="folder for demo.json and the Meshcat replays")
-    p.add_argument("--seed", type=int, default=0, help="the trials' seed (resting pose, turn, physics, planner)")
+    p.add_argument("--seed", type=SEED, default=0, help="the trials' seed (resting pose, turn, physics, planner)")
     _add_verify_arg(p)
     p.add_argument("--no-html", action="store_true", help="do not record Meshcat replays")
     p.add_argument("--quiet", action="store_true", help="print nothing but errors")
@@ -597,7 +631,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="the protocol's pairs: experiment1 full models; experiment2 tested on two depth views; "
         "experiment3 learned and tested on two depth views",
     )
-    p.add_argument("--seeds", type=int, default=3, help="trials per pair and method (resting pose, turn, planner)")
+    p.add_argument("--seeds", type=COUNT, default=3, help="trials per pair and method (resting pose, turn, planner)")
     p.add_argument("--method", default="both", help="transfer, baseline or both (default)")
     p.add_argument(
         "--pose-noise", metavar="MM,DEG",
@@ -617,7 +651,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--objects", required=True, metavar="DIR_OR_GLOB", help="a folder of object files, or a pattern")
     p.add_argument("--out", required=True, help="folder; results are Parquet files under OUT/results/")
     p.add_argument("--address", help="an existing Ray cluster (default: start one here, on 127.0.0.1)")
-    p.add_argument("--workers", type=int, help="CPUs of the local Ray, one task each (default: all)")
+    p.add_argument("--workers", type=COUNT, help="CPUs of the local Ray, one task each (default: all)")
     p.add_argument("--partial", action="store_true", help="the planner sees two simulated depth views, not the mesh")
     p.add_argument("--retry-errors", action="store_true", help="rerun the objects whose result is an error")
     _add_verify_arg(p)
@@ -629,16 +663,16 @@ def build_parser() -> argparse.ArgumentParser:
     _add_scenario_args(p)
     p.add_argument("--demo", default="power-coke_bottle", help="demonstration (default: power-coke_bottle)")
     p.add_argument("--hand", help="hand id (default: the scenario's, dlr_hit_2)")
-    p.add_argument("--count", type=int, default=24, help="random objects per run")
-    p.add_argument("--workers", type=int, nargs="+", default=[1, 2], help="worker counts, run in turn")
-    p.add_argument("--seed", type=int, default=0, help="seed of the random objects")
+    p.add_argument("--count", type=COUNT, default=24, help="random objects per run")
+    p.add_argument("--workers", type=COUNT, nargs="+", default=[1, 2], help="worker counts, run in turn")
+    p.add_argument("--seed", type=SEED, default=0, help="seed of the random objects")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_bench_batch)
 
     p = sub.add_parser("random-objects", help="write random procedural objects (meshes) for batches")
-    p.add_argument("--count", type=int, required=True)
+    p.add_argument("--count", type=COUNT, required=True)
     p.add_argument("--out", required=True, help="folder for the OBJ files and objects.yaml")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=SEED, default=0)
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=cmd_random_objects)
 
@@ -666,7 +700,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--replace", action="store_true", help="write over the demonstration's own file instead")
     p.add_argument("--force", action="store_true", help="save even when the recorded grasp does not lift")
     p.add_argument("--interactive", action="store_true", help="set the wrist and pre-shape with Meshcat sliders")
-    p.add_argument("--port", type=int, help="Meshcat port (localhost only)")
+    p.add_argument("--port", type=_port, help="Meshcat port (localhost only)")
     p.set_defaults(func=cmd_record)
 
     p = sub.add_parser("plan", help="plan grasps of a learned grasp on a novel object (ranked clusters)")
@@ -678,8 +712,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--object", help="bundled id, package:// URL or mesh file")
     p.add_argument("--cloud", help="plan on a cloud file instead (.ply, .pcd, .npy; metres, world frame)")
     p.add_argument("--scale", type=float, default=1.0, help="mesh units to metres")
-    p.add_argument("--seed", type=int, help="default: the scenario's seed")
-    p.add_argument("--candidates", type=int, help="annealed candidates (default: the scenario's)")
+    p.add_argument("--seed", type=SEED, help="default: the scenario's seed")
+    p.add_argument("--candidates", type=COUNT, help="annealed candidates (default: the scenario's)")
     p.add_argument("--partial", action="store_true", help="plan on two simulated depth views of the object")
     p.add_argument("--train-partial", action="store_true", help="learn from two depth views of the demonstration")
     p.add_argument("--out", required=True, help="plan.json")
@@ -691,12 +725,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--demo", required=True, help="demonstration name or file")
     p.add_argument("--hand", help="hand id (default: the scenario's, dlr_hit_2)")
     p.add_argument("--object", required=True, help="bundled id, package:// URL or mesh file")
-    p.add_argument("--seed", type=int, help="the trial's seed (resting pose, turn, planner); default: the scenario's")
+    p.add_argument("--seed", type=SEED, help="the trial's seed (resting pose, turn, planner); default: the scenario's")
     p.add_argument("--partial", action="store_true", help="plan on two simulated depth views of the object")
     p.add_argument("--train-partial", action="store_true", help="learn from two depth views of the demonstration")
-    p.add_argument("--top", type=int, default=10, help="ranked clusters to draw")
+    p.add_argument("--top", type=COUNT, default=10, help="ranked clusters to draw")
     p.add_argument("--html", help="write a standalone page (no server needed) and exit")
-    p.add_argument("--port", type=int, help="Meshcat port (localhost only)")
+    p.add_argument("--port", type=_port, help="Meshcat port (localhost only)")
     p.add_argument("--duration", type=float, help="serve this many seconds (default: until Ctrl-C)")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=cmd_inspect)
@@ -709,16 +743,16 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("bench", help="benchmark the transfer stages (features, query, optimise, cluster)")
     _add_scenario_args(p)
-    p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--repeats", type=COUNT, default=3)
     p.add_argument("--json", metavar="FILE", help="write the figures as JSON")
     p.set_defaults(func=cmd_bench)
 
     p = sub.add_parser("bench-fk", help="benchmark batched hand FK against a loop over Drake")
     _add_scenario_args(p)
     p.add_argument("--hand", help="hand id (default: the scenario's, dlr_hit_2)")
-    p.add_argument("--n", type=int, default=1000, help="configurations for the vectorised FK")
-    p.add_argument("--n-drake", type=int, default=200, help="configurations for the Drake loop")
-    p.add_argument("--repeats", type=int, default=5)
+    p.add_argument("--n", type=COUNT, default=1000, help="configurations for the vectorised FK")
+    p.add_argument("--n-drake", type=COUNT, default=200, help="configurations for the Drake loop")
+    p.add_argument("--repeats", type=COUNT, default=5)
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_bench_fk)
     return parser

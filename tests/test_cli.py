@@ -49,3 +49,26 @@ def test_record_writes_into_the_working_directory_by_default(tmp_path, monkeypat
     assert str(out.name) in capsys.readouterr().out
     assert load_demonstration(str(out), "dlr_hit_2").name == "rim-water_glass"
     assert library.read_bytes() == before
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["evaluate", "--seeds", "0"],
+        ["evaluate", "--seeds", "-2"],
+        ["evaluate", "--verify", "-1"],
+        ["plan", "--demo", "rim-water_glass", "--object", "tea_cup_1", "--out", "p.json", "--candidates", "0"],
+        ["plan", "--demo", "rim-water_glass", "--object", "tea_cup_1", "--out", "p.json", "--candidates", "-5"],
+        ["demo", "--seed", "-1"],
+        ["inspect", "--demo", "rim-water_glass", "--object", "tea_cup_1", "--port", "70000"],
+        ["evaluate", "--seeds", "three"],
+    ],
+)
+def test_counts_that_make_no_sense_are_refused_in_one_line(argv, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(SystemExit) as exit_:
+        main(argv)
+    assert exit_.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and argv[-2] in err, err
+    assert not any(tmp_path.iterdir())
