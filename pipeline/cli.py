@@ -59,8 +59,22 @@ def _scenario(args):
     from pipeline.scenario import load_scenario
 
     scenario = load_scenario(args.scenario, args.scenario_text)
-    if getattr(args, "hand", None):
-        scenario.hand = args.hand
+    hand = getattr(args, "hand", None)
+    if hand:
+        from pipeline.hand import available, load_hand
+
+        if hand.endswith((".yaml", ".yml")) or "/" in hand or "://" in hand:
+            raise UserError(
+                f"--hand takes an installed hand's id ({', '.join(available('hands'))}), not a file: a new hand's "
+                "description goes in models/hands/<id>.yaml"
+            )
+        load_hand(hand)  # an unknown id: "unknown hand ... (known: ...)"
+        scenario.hand = hand
+    elif str(getattr(args, "demo", None) or "").endswith((".yaml", ".yml")):
+        # A demonstration file names its hand: without --hand, that hand is the one used.
+        from pipeline.demonstration import load_demonstration
+
+        scenario.hand = load_demonstration(args.demo).hand
     if getattr(args, "verify", None) is not None:
         if args.verify < 0:
             raise UserError(f"--verify takes the number of candidates to simulate first (0: none), not {args.verify}")

@@ -141,15 +141,20 @@ def demo_path(name_or_path: str, hand_id: str = "dlr_hit_2") -> Path:
     return path
 
 
-def load_demonstration(name_or_path: str, hand_id: str = "dlr_hit_2") -> Demonstration:
-    """Returns the demonstration for --demo (a name, a grasp type or a file); UserError on bad input."""
-    path = demo_path(name_or_path, hand_id)
+def load_demonstration(name_or_path: str, hand_id: str | None = None) -> Demonstration:
+    """Returns the demonstration for --demo (a name or a grasp type in hand_id's library, default
+    dlr_hit_2's; or a file, which must be of hand_id when one is given); UserError on bad input."""
+    path = demo_path(name_or_path, hand_id or "dlr_hit_2")
     try:
         demo = yaml_load_typed(schema=Demonstration, filename=str(path))
     except Exception as e:
         raise UserError(f"malformed demonstration {path}: {e}") from None
     if demo.grasp_type not in GRASP_TYPES:
         raise UserError(f"demonstration {path}: grasp_type must be one of {', '.join(GRASP_TYPES)}")
+    if hand_id is not None and demo.hand != hand_id:
+        raise UserError(
+            f"demonstration {path} is of hand {demo.hand}, not {hand_id} (--hand {demo.hand}, or leave it out)"
+        )
     return demo
 
 

@@ -72,3 +72,32 @@ def test_counts_that_make_no_sense_are_refused_in_one_line(argv, capsys, tmp_pat
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and argv[-2] in err, err
     assert not any(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize(
+    "hand_args, says",
+    [
+        (["--demo", "rim-water_glass", "--hand", "nohand"], "unknown hand 'nohand'"),
+        (["--demo", "rim-water_glass", "--hand", "models/hands/dlr_hit_2.yaml"], "installed hand's id"),
+        (
+            ["--demo", "models/demonstrations/dlr_hit_2/rim-water_glass.yaml", "--hand", "allegro"],
+            "is of hand dlr_hit_2",
+        ),
+    ],
+)
+def test_a_hand_that_is_not_the_demonstrations_is_refused_before_any_work(hand_args, says, tmp_path, capsys):
+    from pipeline.paths import models_dir
+
+    args = [a.replace("models/", f"{models_dir()}/") for a in hand_args]
+    assert main(["learn", *args, "--out", str(tmp_path / "model")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and says in err, err
+    assert not any(tmp_path.iterdir())
+
+
+def test_a_demonstration_file_brings_its_own_hand(tmp_path, capsys):
+    from pipeline.paths import models_dir
+
+    demo = models_dir() / "demonstrations" / "allegro" / "power-coke_bottle.yaml"
+    assert main(["learn", "--demo", str(demo), "--out", str(tmp_path / "model")]) == 0
+    assert json.loads((tmp_path / "model" / "model.json").read_text())["hand"] == "allegro"
