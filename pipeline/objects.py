@@ -31,6 +31,9 @@ from pipeline.paths import models_dir, resolve_url
 
 MESH_SUFFIXES = (".obj", ".stl", ".ply", ".gltf", ".glb", ".off")
 MAX_EXTENT_M = 2.0
+# The least thickness (m) of an object across its thinnest principal axis: a flat sheet or a line of
+# faces has no volume for physics to hold.
+MIN_THICKNESS_M = 0.001
 # Bump when the processing or decomposition changes, so that cached results are rebuilt.
 PIPELINE_VERSION = 1
 
@@ -371,7 +374,20 @@ def _load_mesh_file(path: Path, scale: float = 1.0):
         )
     if extent <= 1e-4:
         raise UserError(f"{path}: the mesh is degenerate (largest extent {extent:.2g} m)")
+    spans = principal_spans(np.asarray(mesh.vertices)[np.unique(mesh.faces)])
+    if spans[2] < MIN_THICKNESS_M:
+        raise UserError(
+            f"{path}: the mesh is flat or a line ({1000 * spans[2]:.2f} mm across at its thinnest); an object "
+            f"needs a thickness of at least {1000 * MIN_THICKNESS_M:.0f} mm"
+        )
     return mesh
+
+
+def principal_spans(points: np.ndarray) -> np.ndarray:
+    """(3,) the extents (m) of points (m, 3) along their principal axes, largest first."""
+    centred = points - points.mean(axis=0)
+    _, _, axes = np.linalg.svd(centred, full_matrices=False)
+    return np.sort(np.ptp(centred @ axes.T, axis=0))[::-1] if len(points) > 1 else np.zeros(3)
 
 
 def make_watertight(mesh, pitch_fraction: float = 1 / 80):

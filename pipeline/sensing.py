@@ -156,6 +156,50 @@ def observe(model, X_WO: np.ndarray, rng: np.random.Generator, config: DepthCame
 CLOUD_SUFFIXES = (".npy", ".ply", ".pcd")
 
 
+_PLY_SIZES = {
+    "char": 1, "uchar": 1, "int8": 1, "uint8": 1, "short": 2, "ushort": 2, "int16": 2, "uint16": 2,
+    "int": 4, "uint": 4, "int32": 4, "uint32": 4, "float": 4, "float32": 4, "double": 8, "float64": 8,
+}  # fmt: skip
+
+
+def _check_ply_length(path) -> None:
+    """UserError when a PLY file holds fewer vertices than its header says (a truncated download or
+    copy: readers then return uninitialised memory as points)."""
+    with open(path, "rb") as f:
+        head = f.read(65536)
+    end = head.find(b"end_header")
+    if not head.startswith(b"ply") or end < 0:
+        raise UserError(f"cloud {path}: not a PLY file (no 'ply' ... 'end_header' header)")
+    body_start = head.index(b"\n", end) + 1
+    lines = head[:end].decode("ascii", "replace").splitlines()
+    fmt = next((ln.split()[1] for ln in lines if ln.startswith("format")), "ascii")
+    elements, current = [], None
+    for ln in lines:
+        words = ln.split()
+        if words[:1] == ["element"] and len(words) == 3:
+            current = [words[1], int(words[2]), 0, False]
+            elements.append(current)
+        elif words[:1] == ["property"] and current is not None:
+            if words[1] == "list":
+                current[3] = True
+            else:
+                current[2] += _PLY_SIZES.get(words[1], 0)
+    if not elements or elements[0][0] != "vertex":
+        return
+    _, n_vertices, row_bytes, has_list = elements[0]
+    with open(path, "rb") as f:
+        f.seek(body_start)
+        body = f.read()
+    if fmt == "ascii":
+        held = sum(1 for ln in body.splitlines() if ln.strip())
+        if sum(e[1] for e in elements) > held and held < n_vertices:
+            raise UserError(f"cloud {path}: truncated: its header says {n_vertices} points, the file holds {held}")
+    elif not has_list and row_bytes:
+        held = len(body) // row_bytes
+        if held < n_vertices:
+            raise UserError(f"cloud {path}: truncated: its header says {n_vertices} points, the file holds {held}")
+
+
 def load_cloud(path, min_points: int = 100, table_z: float = 0.0, table_margin: float = 0.003):
     """Returns (p_W (m, 3), n_W (m, 3)) of a user's cloud file in world, metres: .npy ((m, 3) points or
     (m, 6) points and normals), .ply or .pcd (with or without normals). Points at the table top are
@@ -180,7 +224,11 @@ def load_cloud(path, min_points: int = 100, table_z: float = 0.0, table_margin: 
         else:
             import open3d as o3d
 
-            pc = o3d.io.read_point_cloud(str(path))
+            if path.suffix.lower() == ".ply":
+                _check_ply_length(path)
+            # Open3D reports a failed read as a warning on stdout: silenced, the checks here say it.
+            with o3d.utility.VerbosityContextManager(o3d.utility.VerbosityLevel.Error):
+                pc = o3d.io.read_point_cloud(str(path))
             p = np.asarray(pc.points, float)
             n = np.asarray(pc.normals, float) if pc.has_normals() else None
     except UserError:
@@ -193,6 +241,12 @@ def load_cloud(path, min_points: int = 100, table_z: float = 0.0, table_margin: 
         raise UserError(f"cloud {path}: {len(p)} points, at least {min_points} needed")
     if not np.all(np.isfinite(p)) or (n is not None and not np.all(np.isfinite(n))):
         raise UserError(f"cloud {path}: contains NaN or infinite values")
+    spread = np.sort(np.ptp((p - p.mean(axis=0)) @ np.linalg.svd(p - p.mean(axis=0), full_matrices=False)[2].T, axis=0))
+    if spread[1] < 0.002:
+        raise UserError(
+            f"cloud {path}: its points lie on a line or at one point ({100 * spread[2]:.1f} cm long, "
+            f"{1000 * spread[1]:.1f} mm across); a surface is needed"
+        )
     extent = float(np.max(np.ptp(p, axis=0)))
     if extent > 2.0:
         raise UserError(

@@ -101,3 +101,42 @@ def test_a_demonstration_file_brings_its_own_hand(tmp_path, capsys):
     demo = models_dir() / "demonstrations" / "allegro" / "power-coke_bottle.yaml"
     assert main(["learn", "--demo", str(demo), "--out", str(tmp_path / "model")]) == 0
     assert json.loads((tmp_path / "model" / "model.json").read_text())["hand"] == "allegro"
+
+
+def _ply(path, points, header_count=None):
+    n = len(points) if header_count is None else header_count
+    props = "".join(f"property float {axis}\n" for axis in "xyz")
+    head = f"ply\nformat ascii 1.0\nelement vertex {n}\n{props}end_header\n"
+    path.write_text(head + "".join(f"{x} {y} {z}\n" for x, y, z in points))
+    return path
+
+
+@pytest.mark.parametrize("case", ["identical points", "a line", "truncated"])
+def test_a_cloud_with_no_surface_or_a_truncated_file_is_refused_in_one_line(case, tmp_path, capsys):
+    import numpy as np
+
+    t = np.linspace(0.0, 0.1, 300)[:, None]
+    cloud = {
+        "identical points": lambda p: _ply(p, np.tile([[0.5, 0.0, 0.05]], (500, 1))),
+        "a line": lambda p: _ply(p, np.hstack([0.5 + t, 0 * t, 0.05 + 0 * t])),
+        "truncated": lambda p: _ply(p, np.random.default_rng(0).normal(0.0, 0.03, (5, 3)) + [0.5, 0, 0.05], 200),
+    }[case](tmp_path / "cloud.ply")
+    out = tmp_path / "plan.json"
+    assert main(["plan", "--demo", "rim-water_glass", "--cloud", str(cloud), "--out", str(out)]) == 2
+    captured = capsys.readouterr()
+    err = captured.err.strip()
+    assert len(err.splitlines()) == 1, err
+    assert ("truncated: its header says 200 points, the file holds 5" in err) == (case == "truncated"), err
+    assert "Open3D" not in captured.out
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("faces", ["collinear", "a flat square"])
+def test_a_mesh_without_thickness_is_refused_in_one_line(faces, tmp_path, capsys):
+    v = {"collinear": "v 0 0 0\nv 0.05 0 0\nv 0.1 0 0\nv 0.15 0 0\nf 1 2 3\nf 2 3 4\n",
+         "a flat square": "v 0 0 0\nv 0.1 0 0\nv 0.1 0.1 0\nv 0 0.1 0\nf 1 2 3\nf 1 3 4\n"}[faces]  # fmt: skip
+    mesh = tmp_path / f"{faces.replace(' ', '_')}.obj"
+    mesh.write_text(v)
+    assert main(["object", str(mesh)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "flat or a line" in err, err
