@@ -161,7 +161,9 @@ def cmd_object(args) -> int:
         print(json.dumps(row, indent=2))
     else:
         size = " x ".join(f"{x * 100:.1f}" for x in row["extents_m"])
-        print(f"{m.id}: {size} cm, {m.mass:.3f} kg, {len(m.parts)} convex parts, {len(m.rest_poses)} resting pose(s)")
+        parts = f"{len(m.parts)} convex part{'s' if len(m.parts) != 1 else ''}"
+        poses = f"{len(m.rest_poses)} resting pose{'s' if len(m.rest_poses) != 1 else ''}"
+        print(f"{m.id}: {size} cm, {m.mass:.3f} kg, {parts}, {poses}")
         print(f"  physics model: {m.sdf_path}")
     return 0
 

@@ -139,7 +139,9 @@ def wilson95(successes: int, trials: int) -> tuple[float, float]:
     p = successes / trials
     centre = (p + z * z / (2 * trials)) / (1 + z * z / trials)
     half = z * np.sqrt(p * (1 - p) / trials + z * z / (4 * trials * trials)) / (1 + z * z / trials)
-    return float(max(0.0, centre - half)), float(min(1.0, centre + half))
+    # At 0 or n successes one bound is exactly 0 or 1; rounding leaves it a few ulps off (2.8e-17).
+    lo, hi = float(max(0.0, centre - half)), float(min(1.0, centre + half))
+    return (0.0 if successes == 0 else lo), (1.0 if successes == trials else hi)
 
 
 def summary(trials: list[Trial]) -> dict:

@@ -69,6 +69,9 @@ def test_wilson_interval_and_tables():
     lo, hi = wilson95(9, 10)
     assert lo == pytest.approx(0.5958, abs=1e-3) and hi == pytest.approx(0.9821, abs=1e-3)
     assert wilson95(0, 0) == (0.0, 1.0)
+    # At all or none the bound is exact, not a rounding residue (it printed as 2.8e-17).
+    assert wilson95(3, 3)[1] == 1.0 and wilson95(0, 3)[0] == 0.0 and wilson95(3, 3)[0] > 0.4
+    assert wilson95(63, 63)[1] == 1.0 and wilson95(0, 63)[0] == 0.0
     from pipeline.evaluate import Trial
 
     ts = [
