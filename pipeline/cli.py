@@ -90,6 +90,41 @@ def _add_verify_arg(p: argparse.ArgumentParser) -> None:
     )  # fmt: skip
 
 
+def cmd_demos(args) -> int:
+    import yaml
+
+    from pipeline.demonstration import available_demos, demo_dir, load_demonstration
+    from pipeline.hand import available, load_hand
+
+    if args.hand:
+        load_hand(args.hand)
+    rows = []
+    for hand_id in [args.hand] if args.hand else available("hands"):
+        defaults_file = demo_dir(hand_id) / "defaults.yaml"
+        defaults = (yaml.safe_load(defaults_file.read_text()) or {}) if defaults_file.is_file() else {}
+        for name in available_demos(hand_id):
+            d = load_demonstration(name, hand_id)
+            rows.append(
+                {
+                    "hand": hand_id,
+                    "name": d.name,
+                    "grasp_type": d.grasp_type,
+                    "object": d.object.id,
+                    "grip_fingers": list(d.grip_fingers),
+                    "default_for_type": defaults.get(d.grasp_type) == d.name,
+                    "file": str(demo_dir(hand_id) / f"{name}.yaml"),
+                }
+            )
+    if args.json:
+        print(json.dumps(rows, indent=2))
+        return 0
+    for r in rows:
+        default = " (the type's default)" if r["default_for_type"] else ""
+        grip = ", ".join(r["grip_fingers"])
+        print(f"{r['hand']:<11} {r['name']:<28} {r['grasp_type']:<14} on {r['object']:<16} grip: {grip}{default}")
+    return 0
+
+
 def cmd_hands(args) -> int:
     from pipeline.hand import available, load_hand
 
@@ -378,11 +413,29 @@ def cmd_scripted(args) -> int:
 
 
 # The main job's pairs: each demonstration transferred to novel bundled objects.
-DEMO_PAIRS = [
-    ("rim-water_glass", ["tea_cup_1"]),
-    ("pinch-coke_bottle", ["toothpaste_tube"]),
-    ("power-dumpling_box", ["herring_tin"]),
-]
+# `demo`'s transfers per hand: three of its demonstrations (or one on three objects), each to an
+# object it was not demonstrated on.
+DEMO_PAIRS = {
+    "dlr_hit_2": [
+        ("rim-water_glass", ["tea_cup_1"]),
+        ("pinch-coke_bottle", ["toothpaste_tube"]),
+        ("power-dumpling_box", ["herring_tin"]),
+    ],
+    "dlr_hand_2": [
+        ("handle-mug_1", ["mug_2"]),
+        ("top-mug_1", ["water_glass"]),
+        ("pinch_support-coke_bottle", ["tablet_tube"]),
+    ],
+    "allegro": [
+        (
+            "power-coke_bottle",
+            [
+                f"package://drake_models/ycb/{y}.sdf"
+                for y in ("006_mustard_bottle", "005_tomato_soup_can", "010_potted_meat_can")
+            ],
+        )
+    ],
+}
 
 
 def _print_progress(quiet: bool):
@@ -459,18 +512,19 @@ def cmd_demo(args) -> int:
 
     scenario = _scenario(args)
     load_hand(scenario.hand)  # a bad hand fails here, before any work
+    if scenario.hand not in DEMO_PAIRS:
+        raise UserError(f"demo has transfers for hands {', '.join(DEMO_PAIRS)}, not {scenario.hand}; use evaluate")
+    pairs = DEMO_PAIRS[scenario.hand]
     out = Path(args.out)
     logging.getLogger("drake").setLevel(logging.WARNING)
     if not args.quiet:
         print(
-            "learn, transfer to a novel object, refine, simulate: "
-            + "; ".join(f"{d} -> {', '.join(o)}" for d, o in DEMO_PAIRS)
+            f"learn, transfer to a novel object, refine, simulate ({scenario.hand}): "
+            + "; ".join(f"{d} -> {', '.join(o)}" for d, o in pairs)
         )
-    if args.seed < 0:
-        raise UserError(f"--seed must not be negative, not {args.seed}")
     t0 = time.perf_counter()
     trials = run_trials(
-        scenario, DEMO_PAIRS, seeds=1, methods=("transfer", "baseline"), out=None if args.no_html else out,
+        scenario, pairs, seeds=1, methods=("transfer", "baseline"), out=None if args.no_html else out,
         progress=_print_progress(args.quiet), first_seed=args.seed,
     )  # fmt: skip
     _write_trials(out / "demo.json", trials)
@@ -624,6 +678,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_scenario_args(p)
     p.add_argument("--out", default="results", help="folder for demo.json and the Meshcat replays")
     p.add_argument("--seed", type=SEED, default=0, help="the trials' seed (resting pose, turn, physics, planner)")
+    p.add_argument("--hand", help=f"hand id ({', '.join(DEMO_PAIRS)}; default: the scenario's, dlr_hit_2)")
     _add_verify_arg(p)
     p.add_argument("--no-html", action="store_true", help="do not record Meshcat replays")
     p.add_argument("--quiet", action="store_true", help="print nothing but errors")
@@ -691,6 +746,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=SEED, default=0)
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=cmd_random_objects)
+
+    p = sub.add_parser("demos", help="the demonstrations of each hand's library (grasp type, object, fingers)")
+    p.add_argument("--hand", help="only this hand's")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_demos)
 
     p = sub.add_parser("hands", help="list the hand descriptions")
     p.add_argument("--json", action="store_true")

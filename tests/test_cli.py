@@ -140,3 +140,16 @@ def test_a_mesh_without_thickness_is_refused_in_one_line(faces, tmp_path, capsys
     assert main(["object", str(mesh)]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "flat or a line" in err, err
+
+
+def test_demos_lists_each_hands_library(capsys):
+    from pipeline.demonstration import available_demos
+
+    assert main(["demos", "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    for hand in ("dlr_hit_2", "dlr_hand_2", "allegro"):
+        names = [r["name"] for r in rows if r["hand"] == hand]
+        assert names == available_demos(hand) and names
+    # One default per grasp type and hand.
+    defaults = [(r["hand"], r["grasp_type"]) for r in rows if r["default_for_type"]]
+    assert len(defaults) == len(set(defaults)) and ("dlr_hit_2", "rim") in defaults
