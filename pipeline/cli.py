@@ -13,6 +13,7 @@ import time
 from pathlib import Path
 
 from pipeline.errors import UserError
+from pipeline.files import check_writable
 
 
 class _Parser(argparse.ArgumentParser):
@@ -208,6 +209,7 @@ def cmd_learn(args) -> int:
     from pipeline.learn import learn, save
 
     scenario = _scenario(args)
+    check_writable(Path(args.out), "--out", folder=True)
     demo = load_demonstration(args.demo, scenario.hand)
     model = learn(demo, scenario)
     save(model, Path(args.out))
@@ -224,7 +226,6 @@ def cmd_learn(args) -> int:
 
 def cmd_record(args) -> int:
     from pipeline.demonstration import demo_path, execute_demonstration, load_demonstration, record, save_demonstration
-    from pipeline.files import check_writable
 
     scenario = _scenario(args)
     demo = load_demonstration(args.demo, scenario.hand)
@@ -270,6 +271,7 @@ def cmd_plan(args) -> int:
     from pipeline.plan import object_pose, plan, to_json
 
     scenario = _scenario(args)
+    check_writable(Path(args.out), "--out")
     if args.candidates is not None:
         opt = scenario.planning.optimise
         opt.initial_samples = max(opt.initial_samples, opt.initial_samples * args.candidates // opt.candidates)
@@ -334,7 +336,10 @@ def cmd_bench(args) -> int:
     from pipeline.bench import run_benchmark
     from pipeline.files import write_text_atomically
 
-    r = run_benchmark(_scenario(args), repeats=args.repeats)
+    scenario = _scenario(args)
+    if args.json:
+        check_writable(Path(args.json), "--json")
+    r = run_benchmark(scenario, repeats=args.repeats)
     s = r["settings"]
     print(
         f"{s['demo']} -> {s['object']}: {s['candidates']} candidates x {s['steps']} steps, "
@@ -375,6 +380,7 @@ def cmd_scripted(args) -> int:
     from pipeline.visualise import start_meshcat
 
     scenario = _scenario(args)
+    check_writable(Path(args.out), "--out", folder=True)
     out = Path(args.out)
     # The replay is written as a standalone page; the live server's address is of no use here.
     logging.getLogger("drake").setLevel(logging.WARNING)
@@ -458,11 +464,13 @@ def _print_progress(quiet: bool):
     return report
 
 
-def _write_trials(path: Path, trials) -> None:
+def _write_trials(path: Path, trials, complete: bool = True) -> None:
+    """The trials and their summaries as JSON; `complete` False while the run is still going (the
+    file is rewritten whole, atomically, after each trial, so an interrupted run keeps what it did)."""
     from pipeline.evaluate import summary
     from pipeline.files import write_text_atomically
 
-    doc = {"trials": [t.as_dict() for t in trials], "summary": summary(trials)}
+    doc = {"complete": complete, "trials": [t.as_dict() for t in trials], "summary": summary(trials)}
     for m in {t.method for t in trials}:
         doc[f"summary_{m}"] = summary([t for t in trials if t.method == m])
     write_text_atomically(path, json.dumps(doc, indent=1) + "\n")
@@ -475,6 +483,8 @@ def cmd_inspect(args) -> int:
     from pipeline.visualise import inspect, serve_inspection, start_meshcat
 
     scenario = _scenario(args)
+    if args.html:
+        check_writable(Path(args.html), "--html")
     demo = load_demonstration(args.demo, scenario.hand)
     check_objects([args.object])
     logging.getLogger("drake").setLevel(logging.WARNING)
@@ -511,6 +521,7 @@ def cmd_demo(args) -> int:
     from pipeline.hand import load_hand
 
     scenario = _scenario(args)
+    check_writable(Path(args.out), "--out", folder=True)
     load_hand(scenario.hand)  # a bad hand fails here, before any work
     if scenario.hand not in DEMO_PAIRS:
         raise UserError(f"demo has transfers for hands {', '.join(DEMO_PAIRS)}, not {scenario.hand}; use evaluate")
@@ -541,6 +552,8 @@ def cmd_evaluate(args) -> int:
     from pipeline.hand import load_hand
 
     scenario = _scenario(args)
+    if args.json:
+        check_writable(Path(args.json), "--json")
     load_hand(scenario.hand)
     partial, train_partial = args.partial or args.train_partial, args.train_partial
     if args.protocol:
@@ -571,14 +584,23 @@ def cmd_evaluate(args) -> int:
         noise = (mm, deg)
     logging.getLogger("drake").setLevel(logging.WARNING)
     t0 = time.perf_counter()
+    report, finished = _print_progress(args.quiet), []
+
+    def progress(done, total, t):
+        finished.append(t)
+        if args.json:
+            _write_trials(Path(args.json), finished, complete=False)
+        report(done, total, t)
+
     trials = run_trials(
-        scenario, pairs, args.seeds, methods, noise, progress=_print_progress(args.quiet),
+        scenario, pairs, args.seeds, methods, noise, progress=progress,
         partial=partial, train_partial=train_partial, other_poses=other_poses,
     )  # fmt: skip
     if args.json:
         _write_trials(Path(args.json), trials)
-    print(tables(trials))
-    print(f"{len(trials)} trials in {time.perf_counter() - t0:.0f} s")
+    if not args.quiet:
+        print(tables(trials))
+        print(f"{len(trials)} trials in {time.perf_counter() - t0:.0f} s")
     return 0
 
 
@@ -588,6 +610,7 @@ def cmd_batch(args) -> int:
     from pipeline.hand import load_hand
 
     scenario = _scenario(args)
+    check_writable(Path(args.out), "--out", folder=True)
     load_hand(scenario.hand)
     if args.workers is not None and args.workers < 1:
         raise UserError(f"--workers must be at least 1, not {args.workers}")
@@ -650,8 +673,7 @@ def cmd_bench_batch(args) -> int:
 def cmd_random_objects(args) -> int:
     from pipeline.random_objects import write_random_objects
 
-    if args.count < 1:
-        raise UserError(f"--count must be at least 1, not {args.count}")
+    check_writable(Path(args.out), "--out", folder=True)
     paths = write_random_objects(Path(args.out), args.count, args.seed)
     if not args.quiet:
         print(f"wrote {len(paths)} objects and objects.yaml to {args.out}")

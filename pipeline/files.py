@@ -13,20 +13,23 @@ def _umask() -> int:
     return mask
 
 
-def check_writable(path: Path, what: str = "output") -> Path:
-    """Raises UserError (one line) unless a file can be written at `path`: checked before the work
-    that produces it starts, so that a finished run is never lost to its output path."""
+def check_writable(path: Path, what: str = "output", folder: bool = False) -> Path:
+    """Raises UserError (one line) unless a file (folder: a folder) can be written at `path`: checked
+    before the work that produces it starts, so that a finished run is never lost to its output path."""
     from pipeline.errors import UserError
 
     path = Path(path)
-    if path.is_dir():
+    if path.is_dir() and not folder:
         raise UserError(f"{what} {path} is a folder; give a file name")
+    if path.exists() and folder and not path.is_dir():
+        raise UserError(f"{what} {path} is a file; give a folder")
     parent = path.parent
     while not parent.exists():
         parent = parent.parent
     if not parent.is_dir():
         raise UserError(f"{what} {path} cannot be written: {parent} is a file, not a folder")
-    if not os.access(parent, os.W_OK | os.X_OK) or (path.exists() and not os.access(path, os.W_OK)):
+    target = path if path.exists() else parent
+    if not os.access(parent, os.W_OK | os.X_OK) or not os.access(target, os.W_OK):
         raise UserError(f"{what} {path} cannot be written (no permission in {parent})")
     return path
 

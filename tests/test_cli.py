@@ -153,3 +153,54 @@ def test_demos_lists_each_hands_library(capsys):
     # One default per grasp type and hand.
     defaults = [(r["hand"], r["grasp_type"]) for r in rows if r["default_for_type"]]
     assert len(defaults) == len(set(defaults)) and ("dlr_hit_2", "rim") in defaults
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["evaluate", "--demo", "rim-water_glass", "--object", "tea_cup_1", "--json", "{file}/out.json"],
+        ["evaluate", "--demo", "rim-water_glass", "--object", "tea_cup_1", "--json", "{folder}"],
+        ["plan", "--demo", "rim-water_glass", "--object", "tea_cup_1", "--out", "{file}/plan.json"],
+        ["learn", "--demo", "rim-water_glass", "--out", "{file}"],
+        ["demo", "--out", "{file}/results"],
+        ["inspect", "--demo", "rim-water_glass", "--object", "tea_cup_1", "--html", "{folder}"],
+        ["bench", "--json", "{file}/bench.json"],
+    ],
+)
+def test_an_output_path_that_cannot_be_written_is_refused_before_the_work(argv, tmp_path, capsys, monkeypatch):
+    import pipeline.evaluate as evaluate
+
+    monkeypatch.setattr(evaluate, "run_trial_detailed", lambda *a, **k: pytest.fail("ran before checking the path"))
+    blocker = tmp_path / "a_file"
+    blocker.write_text("x")
+    folder = tmp_path / "a_folder"
+    folder.mkdir()
+    args = [a.format(file=blocker, folder=folder) for a in argv]
+    assert main(args) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "grasp-transfer: error:" in err, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a_file", "a_folder"] and not any(folder.iterdir())
+
+
+@pytest.mark.slow
+def test_evaluate_writes_each_trial_as_it_finishes(tmp_path, monkeypatch):
+    """An evaluation stopped after its first trial (Ctrl-C) keeps that trial in its --json file."""
+    import pipeline.cli as cli
+
+    real = cli._print_progress
+
+    def stop_after_one(quiet):
+        report = real(quiet)
+
+        def progress(done, total, t):
+            report(done, total, t)
+            raise KeyboardInterrupt
+
+        return progress
+
+    monkeypatch.setattr(cli, "_print_progress", stop_after_one)
+    out = tmp_path / "trials.json"
+    argv = ["evaluate", "--demo", "rim-water_glass", "--object", "water_glass", "--seeds", "2", "--method", "baseline"]
+    assert main([*argv, "--json", str(out)]) == 130
+    doc = json.loads(out.read_text())
+    assert doc["complete"] is False and len(doc["trials"]) == 1 and doc["summary"]["trials"] == 1
