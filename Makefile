@@ -2,7 +2,7 @@
 VENV ?= .venv
 BIN := $(VENV)/bin
 
-.PHONY: setup demo test lint format models objects bench-fk bench-batch clean
+.PHONY: setup demo test lint format models objects bench-fk bench-batch docker-check clean
 
 setup:
 	@VENV=$(VENV) bash scripts/setup.sh
@@ -38,6 +38,11 @@ bench-fk: setup
 # Batch throughput on Ray with 1 and 2 local workers, side by side (about 10 minutes here).
 bench-batch: setup
 	$(BIN)/grasp-transfer bench-batch --count 24 --workers 1 2
+
+# The Docker image's install path and default command, in a Debian root built by debootstrap (no
+# Docker engine needed; root; long, so not part of `make test`).
+docker-check:
+	bash scripts/docker_check.sh
 
 clean:
 	rm -rf $(VENV) results .pytest_cache .ruff_cache

@@ -9,23 +9,41 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 VENV="${VENV:-.venv}"
 EXTRAS="${EXTRAS:-dev}"
-APT_PACKAGES=(libusb-1.0-0)   # open3d loads libusb-1.0.so.0
+# The shared libraries the wheels load that a minimal Debian lacks (measured with ldd over pydrake,
+# open3d, coacd and manifold3d): open3d needs libusb, libGL, libEGL and libX11; Drake's libdrake.so
+# needs GLib. Each entry lists a package's names, newest release's first (Debian 13 renamed GLib's
+# to libglib2.0-0t64); the first one installed, or else the first apt knows, is used.
+APT_PACKAGES=(libusb-1.0-0 "libglib2.0-0t64|libglib2.0-0" libgl1 libegl1 libx11-6)
 
 # --- system libraries (Debian / Ubuntu) ---------------------------------------------------------
+installed() { dpkg-query -W -f='${Status}' "$1" 2>/dev/null | grep -q "install ok installed"; }
 missing=()
 if command -v dpkg-query >/dev/null 2>&1; then
-  for p in "${APT_PACKAGES[@]}"; do
-    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  for entry in "${APT_PACKAGES[@]}"; do
+    IFS='|' read -r -a names <<< "$entry"
+    have=""
+    for n in "${names[@]}"; do installed "$n" && have="$n" && break; done
+    [ -n "$have" ] || missing+=("$entry")
   done
 fi
 if [ ${#missing[@]} -gt 0 ]; then
   if [ "$(id -u)" -eq 0 ] && command -v apt-get >/dev/null 2>&1; then
-    echo "setup: installing system packages: ${missing[*]}"
     apt-get update -qq
+    chosen=()
+    for entry in "${missing[@]}"; do
+      IFS='|' read -r -a names <<< "$entry"
+      pick="${names[-1]}"
+      for n in "${names[@]}"; do
+        if apt-cache show "$n" >/dev/null 2>&1; then pick="$n"; break; fi
+      done
+      chosen+=("$pick")
+    done
+    missing=("${chosen[@]}")
+    echo "setup: installing system packages: ${missing[*]}"
     DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
   else
-    echo "setup: these system packages are missing; install them first:" >&2
-    echo "  sudo apt-get install -y ${missing[*]}" >&2
+    echo "setup: these system packages are missing; install them first (one name of each a|b):" >&2
+    echo "  sudo apt-get install -y ${missing[*]//|/ or }" >&2
     exit 1
   fi
 fi

@@ -57,9 +57,13 @@ def test_docker_installs_through_the_makefiles_script():
     dockerfile = (ROOT / "Dockerfile").read_text()
     makefile = (ROOT / "Makefile").read_text()
     runs = [line for line in dockerfile.splitlines() if line.startswith("RUN ")]
-    assert len(runs) == 1 and "bash scripts/setup.sh" in runs[0]
+    assert runs == ["RUN bash scripts/image.sh"]
+    image = (ROOT / "scripts" / "image.sh").read_text()
+    assert "bash scripts/setup.sh" in image and "EXTRAS=\"${EXTRAS:-batch}\"" in image
     assert re.search(r"^setup:\n\t.*bash scripts/setup\.sh", makefile, re.M)
-    assert re.search(r"^FROM python:3\.12", dockerfile, re.M)
+    # A Debian base whose own Python the docker-check can rebuild from Debian's packages.
+    assert re.search(r"^FROM debian:[a-z]+-slim$", dockerfile, re.M)
+    assert re.search(r"^docker-check:", makefile, re.M)
     assert 'ENTRYPOINT ["grasp-transfer"]' in dockerfile and "EXPOSE 7000" in dockerfile
 
 
