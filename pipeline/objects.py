@@ -431,16 +431,20 @@ def make_watertight(mesh, pitch_fraction: float = 1 / 80):
     return outward(remeshed)
 
 
-def decompose(mesh, settings: Decomposition | None = None) -> tuple[list, float]:
-    """Returns (convex parts as trimeshes, seconds taken) of a watertight mesh, by CoACD."""
-    import coacd
-    import trimesh
+# CoACD is native code that can abort the whole process (measured: std::length_error on a textured
+# household scan, exit 134) or run for minutes: it runs in a child process with this time limit (s),
+# and on a crash or a time-out once more with the coarser, faster FALLBACK settings; when that fails
+# too the object is refused with the reason, and the process goes on.
+COACD_TIMEOUT_S = 300.0
+FALLBACK = Decomposition(threshold=0.08, max_parts=16, preprocess_resolution=30, mcts_iterations=60, mcts_nodes=12)
 
-    s = settings or Decomposition()
+
+def _coacd_child(conn, vertices, faces, s: Decomposition) -> None:
+    import coacd
+
     coacd.set_log_level("error")
-    t0 = time.perf_counter()
     parts = coacd.run_coacd(
-        coacd.Mesh(np.asarray(mesh.vertices), np.asarray(mesh.faces)),
+        coacd.Mesh(vertices, faces),
         threshold=s.threshold,
         max_convex_hull=s.max_parts,
         preprocess_resolution=s.preprocess_resolution,
@@ -449,6 +453,51 @@ def decompose(mesh, settings: Decomposition | None = None) -> tuple[list, float]
         mcts_max_depth=s.mcts_max_depth,
         seed=s.seed,
     )
+    conn.send([(np.asarray(v, float), np.asarray(f, np.int64)) for v, f in parts])
+    conn.close()
+
+
+def _coacd_isolated(vertices, faces, s: Decomposition, timeout_s: float):
+    """(parts [(vertices, faces)], None) from CoACD in a child process, or (None, why it failed)."""
+    import multiprocessing
+
+    # "spawn": the parent holds Drake's and BLAS's threads, which a forked child must not inherit.
+    ctx = multiprocessing.get_context("spawn")
+    receive, send = ctx.Pipe(duplex=False)
+    child = ctx.Process(target=_coacd_child, args=(send, vertices, faces, s), daemon=True)
+    child.start()
+    send.close()
+    parts, why = None, None
+    try:
+        if receive.poll(timeout_s):
+            parts = receive.recv()
+        else:
+            why = f"timed out after {timeout_s:.0f} s"
+    except (EOFError, OSError):
+        pass
+    child.join(5.0)
+    if child.is_alive():
+        child.kill()
+        child.join()
+    if parts is None and why is None:
+        why = f"crashed (exit code {child.exitcode})"
+    return parts, why
+
+
+def decompose(mesh, settings: Decomposition | None = None, timeout_s: float = COACD_TIMEOUT_S) -> tuple[list, float]:
+    """Returns (convex parts as trimeshes, seconds taken) of a watertight mesh, by CoACD in a child
+    process (settings, then FALLBACK on a crash or a time-out); UserError when both fail."""
+    import trimesh
+
+    s = settings or Decomposition()
+    t0 = time.perf_counter()
+    vertices, faces = np.asarray(mesh.vertices, float), np.asarray(mesh.faces, np.int64)
+    parts, why = _coacd_isolated(vertices, faces, s, timeout_s)
+    if parts is None:
+        print(f"convex decomposition: CoACD {why}; trying coarser settings", file=sys.stderr, flush=True)
+        parts, why_again = _coacd_isolated(vertices, faces, FALLBACK, timeout_s)
+        if parts is None:
+            raise UserError(f"convex decomposition failed: CoACD {why}, and with coarser settings {why_again}")
     hulls = [trimesh.Trimesh(v, f).convex_hull for v, f in parts]
     return [h for h in hulls if h.volume > 1e-12], time.perf_counter() - t0
 
@@ -780,7 +829,10 @@ def load_object(
     meta_path = folder / "meta.json"
     if not meta_path.is_file():
         mesh = make_watertight(_load_mesh_file(path, scale))
-        parts, seconds = decompose(mesh, s)
+        try:
+            parts, seconds = decompose(mesh, s)
+        except UserError as e:
+            raise UserError(f"{spec}: {e}") from None
         if mass <= 0:
             mass = float(mesh.volume * density)
         meta = {

@@ -234,3 +234,19 @@ def test_cli_object_errors_are_one_line_exit_2(tmp_path, cache):
     assert r.returncode == 0, r.stderr
     info = json.loads(r.stdout)
     assert info["extents_m"] == pytest.approx([0.08, 0.08, 0.095], abs=2e-3) and info["rest_poses"] >= 1
+
+
+def test_the_convex_decomposition_runs_apart_and_a_failure_is_one_line():
+    """CoACD runs in a child process: its parts come back from there, and a run past the time limit
+    (as a native crash would) gives a one-line UserError after one retry with coarser settings,
+    while this process goes on."""
+    import trimesh
+
+    from pipeline.objects import decompose
+
+    box = trimesh.creation.box([0.06, 0.04, 0.02])
+    parts, _ = decompose(box)
+    assert parts and sum(p.volume for p in parts) == pytest.approx(box.volume, rel=0.05)
+    with pytest.raises(UserError) as e:
+        decompose(box, timeout_s=0.0)
+    assert "timed out" in str(e.value) and "coarser settings" in str(e.value) and "\n" not in str(e.value)

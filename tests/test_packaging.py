@@ -59,7 +59,7 @@ def test_docker_installs_through_the_makefiles_script():
     runs = [line for line in dockerfile.splitlines() if line.startswith("RUN ")]
     assert runs == ["RUN bash scripts/image.sh"]
     image = (ROOT / "scripts" / "image.sh").read_text()
-    assert "bash scripts/setup.sh" in image and "EXTRAS=\"${EXTRAS:-batch}\"" in image
+    assert "bash scripts/setup.sh" in image and 'EXTRAS="${EXTRAS:-batch}"' in image
     assert re.search(r"^setup:\n\t.*bash scripts/setup\.sh", makefile, re.M)
     # A Debian base whose own Python the docker-check can rebuild from Debian's packages.
     assert re.search(r"^FROM debian:[a-z]+-slim$", dockerfile, re.M)
