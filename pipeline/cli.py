@@ -541,7 +541,10 @@ def cmd_demo(args) -> int:
     _write_trials(out / "demo.json", trials)
     if not args.quiet:
         print(tables(trials))
-        print(f"wrote {out / 'demo.json'}" + ("" if args.no_html else " and a Meshcat replay per transfer trial"))
+        print(f"wrote {out / 'demo.json'}")
+        for t in trials:
+            if t.replay:
+                print(f"wrote {t.replay} (the {t.method} of {t.demo} -> {t.object}: open it in a browser)")
         print(f"{time.perf_counter() - t0:.0f} s in all")
     # A trial that fails is a result, not an error: the report is the job.
     return 0

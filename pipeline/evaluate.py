@@ -125,6 +125,9 @@ class Trial:
     verify_s: float = 0.0
     verified: bool | None = None
 
+    # The Meshcat replay written for this trial (run_trials' `out`), None when none was.
+    replay: str | None = None
+
     def as_dict(self) -> dict:
         d = dataclasses.asdict(self)
         d.pop("html")
@@ -430,8 +433,9 @@ def run_trials(
         if out is not None and t.html is not None:
             name = f"{h}__{d}" if several_hands else d
             tag = "" if sp != "training, other poses" else "__other_pose"
-            write_text_atomically(Path(out) / f"{name}__{_short(o)}{tag}__{m}__seed{s}.html", t.html)
-            t.html = None
+            replay = Path(out) / f"{name}__{_short(o)}{tag}__{m}__seed{s}.html"
+            write_text_atomically(replay, t.html)
+            t.html, t.replay = None, str(replay)
         trials.append(t)
         if progress is not None:
             progress(k + 1, len(jobs), t)

@@ -285,6 +285,10 @@ def execute_plan(
     hand_joints = [plant.GetJointByName(n, station.hand_model) for n in hand.actuated_joints]
     palm = plant.GetBodyByName(hand.base_link, station.hand_model)
     if visualizer is not None and record:
+        # The page opens on the object and the hand, not on Meshcat's far default view; its world
+        # axes would cross the scene.
+        meshcat.SetProperty("/Axes", "visible", False)
+        meshcat.SetCameraPose(X_WO0[:3, 3] + np.array([0.45, -0.45, 0.35]), X_WO0[:3, 3] + np.array([0.0, 0.0, 0.05]))
         visualizer.StartRecording()
     simulator.Initialize()
     closing = plan.closing

@@ -20,17 +20,27 @@ def start_meshcat(port: int | None = None) -> Meshcat:
     return Meshcat(params)
 
 
-def add_visualizer(builder, scene_graph, meshcat: Meshcat):
-    """Adds illustration and (hidden) collision visualizers; returns the illustration one."""
+# Frames per second of a recorded replay: video rate, where Drake's default is 64 (measured: a
+# scripted-grasp page 5.5 MB with both layers at 64 fps, 4.0 MB with the illustration alone).
+REPLAY_FPS = 30.0
+
+
+def add_visualizer(builder, scene_graph, meshcat: Meshcat, collision: bool = False):
+    """Adds the illustration visualizer (REPLAY_FPS) and, with `collision`, a hidden collision one
+    (a live session's; a standalone page would carry every convex part twice); returns the first."""
     vis = MeshcatVisualizer.AddToBuilder(
-        builder, scene_graph, meshcat, MeshcatVisualizerParams(role=Role.kIllustration, prefix="illustration")
-    )
-    MeshcatVisualizer.AddToBuilder(
         builder,
         scene_graph,
         meshcat,
-        MeshcatVisualizerParams(role=Role.kProximity, prefix="collision", visible_by_default=False),
+        MeshcatVisualizerParams(role=Role.kIllustration, prefix="illustration", publish_period=1.0 / REPLAY_FPS),
     )
+    if collision:
+        MeshcatVisualizer.AddToBuilder(
+            builder,
+            scene_graph,
+            meshcat,
+            MeshcatVisualizerParams(role=Role.kProximity, prefix="collision", visible_by_default=False),
+        )
     return vis
 
 
