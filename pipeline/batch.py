@@ -56,7 +56,13 @@ COLUMNS = (
     ("task_s", "float64"),
     # Unix time (s) when the driver wrote the row: the latest row of an object is its result.
     ("finished_at", "float64"),
+    # SHA-256 of the object file when it ran: a file changed since is run again.
+    ("object_sha256", "string"),
 )
+
+# What makes a batch's results that batch's (OUT/batch.json): a rerun into the same OUT with any of
+# these different is refused, naming the difference, instead of reporting the old run's results.
+DEFINITION_KEYS = ("demo", "hand", "partial", "scenario_sha256")
 
 
 def _require(module: str):
@@ -249,18 +255,50 @@ def start_ray(address: str | None, workers: int | None):
     return ray
 
 
+def file_sha256(path: str) -> str | None:
+    """The SHA-256 of an object file's content (None for a bundled id or a URL)."""
+    import hashlib
+
+    p = Path(path)
+    return hashlib.sha256(p.read_bytes()).hexdigest() if p.is_file() else None
+
+
 def plan_batch(objects: list[str], store: ResultStore, retry_errors: bool) -> tuple[list[str], dict]:
-    """(the objects to run, {retried object: the files of its older rows, removed once its new row
-    is written}). An object with a result is skipped, unless retry_errors and its result is an error."""
+    """(the objects to run, {rerun object: the files of its older rows, removed once its new row is
+    written}). An object with a result is skipped, unless its file changed since (its content hash),
+    or retry_errors and its result is an error."""
     latest = store.latest()
     todo, older = [], {}
     for obj in objects:
         if obj not in latest:
             todo.append(obj)
-        elif retry_errors and latest[obj][0]["error"] is not None:
+            continue
+        row = latest[obj][0]
+        changed = row.get("object_sha256") != file_sha256(obj)
+        if changed or (retry_errors and row["error"] is not None):
             todo.append(obj)
             older[obj] = latest[obj][1]
     return todo, older
+
+
+def check_definition(out: Path, definition: dict) -> None:
+    """Writes OUT/batch.json (the batch's definition) on a first run; on a rerun, raises UserError
+    (one line) when this run's definition differs from the one OUT holds."""
+    import json
+
+    from pipeline.files import write_text_atomically
+
+    path = Path(out) / "batch.json"
+    if path.is_file():
+        held = json.loads(path.read_text())
+        diff = [k for k in DEFINITION_KEYS if held.get(k) != definition.get(k)]
+        if diff:
+            said = "; ".join(f"{k} {held.get(k)!r} there, {definition.get(k)!r} here" for k in diff)
+            raise UserError(f"{out} holds another batch's results ({said}): give another --out")
+        return
+    if any(Path(out, "results").glob("*.parquet")):
+        raise UserError(f"{out} holds results of a batch with no batch.json (an older version): give another --out")
+    write_text_atomically(path, json.dumps(definition, indent=1) + "\n")
 
 
 def run_batch(
@@ -282,11 +320,23 @@ def run_batch(
     after each result. max_in_flight: tasks submitted at once (default: 2 per CPU), so that a
     dataset of thousands never floods the scheduler.
     """
+    import hashlib
+
     from pydrake.common.yaml import yaml_dump_typed
 
     from pipeline.demonstration import load_demonstration
     from pipeline.learn import learn
 
+    scenario_yaml = yaml_dump_typed(scenario)
+    check_definition(
+        out,
+        {
+            "demo": demo_name,
+            "hand": scenario.hand,
+            "partial": bool(partial),
+            "scenario_sha256": hashlib.sha256(scenario_yaml.encode()).hexdigest(),
+        },
+    )
     store = ResultStore(out)
     todo, older = plan_batch(objects, store, retry_errors)
     summary = {"objects": len(objects), "skipped": len(objects) - len(todo), "ran": 0, "succeeded": 0}
@@ -295,7 +345,6 @@ def run_batch(
         return summary
     demo = load_demonstration(demo_name, scenario.hand)
     learned = learn(demo, scenario, partial=False)
-    scenario_yaml = yaml_dump_typed(scenario)
     ray = start_ray(address, workers)
     try:
         task = ray.remote(num_cpus=1, max_retries=1)(run_object)
@@ -323,6 +372,7 @@ def run_batch(
                     row.update(success=False, failure_mode="error", error=_one_line(e))
                     row.update(partial=partial)
                 row["finished_at"] = time.time()
+                row["object_sha256"] = file_sha256(obj)
                 if obj in older:
                     store.replace(row, older.pop(obj))
                 else:

@@ -188,3 +188,25 @@ def test_batch_bad_input_is_one_line_exit_2_and_writes_nothing(tmp_path, args, n
     lines = [line for line in r.stderr.splitlines() if line.strip()]
     assert r.returncode == 2 and len(lines) == 1 and needle in lines[0], r.stderr
     assert not out.exists()
+
+
+def test_a_rerun_with_another_definition_is_refused_and_a_changed_file_runs_again(tmp_path):
+    from pipeline.batch import check_definition, file_sha256
+
+    first = {"demo": "power-coke_bottle", "hand": "dlr_hit_2", "partial": False, "scenario_sha256": "abc"}
+    check_definition(tmp_path, first)
+    check_definition(tmp_path, dict(first))  # the same batch resumes
+    with pytest.raises(UserError) as e:
+        check_definition(tmp_path, dict(first, demo="rim-water_glass", partial=True))
+    message = str(e.value)
+    assert "\n" not in message and "'power-coke_bottle' there, 'rim-water_glass' here" in message
+    assert "partial" in message and "hand" not in message
+
+    mesh = tmp_path / "box.obj"
+    mesh.write_text("v 0 0 0\n")
+    store = ResultStore(tmp_path)
+    store.write(_row(str(mesh), success=True, object_sha256=file_sha256(str(mesh))))
+    assert plan_batch([str(mesh)], store, retry_errors=False)[0] == []
+    mesh.write_text("v 0 0 1\n")  # the file changed since its row was written
+    todo, older = plan_batch([str(mesh)], store, retry_errors=False)
+    assert todo == [str(mesh)] and list(older) == [str(mesh)]
