@@ -312,17 +312,24 @@ def run_batch(
     retry_errors: bool = False,
     progress=None,
     max_in_flight: int | None = None,
+    stage=None,
 ) -> dict:
     """Runs the objects' transfer trials on Ray; returns a summary {objects, skipped, ran, succeeded,
-    failed, errors, seconds, objects_per_min, peak_rss_mb_per_worker}.
+    failed, errors, startup_s (learning and starting Ray), seconds (the trials, from the first
+    submitted to the last finished), total_s, objects_per_min (over `seconds`),
+    peak_rss_mb_per_worker}.
 
     scenario.hand is the hand. progress: called with (done, total, successes, failures, per_min)
-    after each result. max_in_flight: tasks submitted at once (default: 2 per CPU), so that a
+    when the trials start and after each result. stage: called with a line as each stage before the
+    trials begins (learning, starting Ray). max_in_flight: tasks submitted at once (default: 2 per CPU), so that a
     dataset of thousands never floods the scheduler.
     """
     import hashlib
 
     from pydrake.common.yaml import yaml_dump_typed
+
+    t_start = time.perf_counter()
+    say = stage or (lambda line: None)
 
     from pipeline.demonstration import load_demonstration
     from pipeline.learn import learn
@@ -340,31 +347,42 @@ def run_batch(
     store = ResultStore(out)
     todo, older = plan_batch(objects, store, retry_errors)
     summary = {"objects": len(objects), "skipped": len(objects) - len(todo), "ran": 0, "succeeded": 0}
-    summary.update(failed=0, errors=0, seconds=0.0, objects_per_min=0.0, peak_rss_mb_per_worker={})
+    summary.update(failed=0, errors=0, startup_s=0.0, seconds=0.0, total_s=0.0, objects_per_min=0.0)
+    summary["peak_rss_mb_per_worker"] = {}
     if not todo:
         return summary
+    say(f"batch: learning {demo_name} ({len(todo)} of {len(objects)} objects to run)")
     demo = load_demonstration(demo_name, scenario.hand)
     learned = learn(demo, scenario, partial=False)
+    say("batch: starting Ray" if address is None else f"batch: connecting to Ray at {address}")
+    t_ray = time.perf_counter()
     ray = start_ray(address, workers)
+    cpus = int(ray.cluster_resources().get("CPU", 1))
+    say(f"batch: Ray up in {time.perf_counter() - t_ray:.0f} s ({cpus} CPUs); running the trials")
     try:
         task = ray.remote(num_cpus=1, max_retries=1)(run_object)
         learned_ref, demo_ref = ray.put(learned), ray.put(demo)
-        limit = max_in_flight or 2 * int(ray.cluster_resources().get("CPU", 1))
+        limit = max_in_flight or 2 * cpus
         queue = list(todo)
         pending = {}
         t0 = time.perf_counter()
+        summary["startup_s"] = t0 - t_start
+        if progress is not None:
+            progress(summary["skipped"], len(objects), 0, 0, 0.0)
 
         def submit():
             while queue and len(pending) < limit:
                 obj = queue.pop(0)
                 seed = object_seed(scenario.seed, obj)
-                pending[task.remote(scenario_yaml, learned_ref, demo_ref, obj, seed, partial)] = (obj, seed)
+                # The file's hash as it was submitted: the row says what ran.
+                ref = task.remote(scenario_yaml, learned_ref, demo_ref, obj, seed, partial)
+                pending[ref] = (obj, seed, file_sha256(obj))
 
         submit()
         while pending:
             ready, _ = ray.wait(list(pending), num_returns=1)
             for ref in ready:
-                obj, seed = pending.pop(ref)
+                obj, seed, sha = pending.pop(ref)
                 try:
                     row = ray.get(ref)
                 except Exception as e:  # noqa: BLE001 - the worker died (twice) or Ray failed the task
@@ -372,7 +390,7 @@ def run_batch(
                     row.update(success=False, failure_mode="error", error=_one_line(e))
                     row.update(partial=partial)
                 row["finished_at"] = time.time()
-                row["object_sha256"] = file_sha256(obj)
+                row["object_sha256"] = sha
                 if obj in older:
                     store.replace(row, older.pop(obj))
                 else:
@@ -390,6 +408,7 @@ def run_batch(
                     peak[key] = max(peak.get(key, 0.0), float(row["worker_peak_rss_mb"]))
                 elapsed = time.perf_counter() - t0
                 summary["seconds"] = elapsed
+                summary["total_s"] = time.perf_counter() - t_start
                 summary["objects_per_min"] = 60.0 * summary["ran"] / max(elapsed, 1e-9)
                 if progress is not None:
                     done = summary["skipped"] + summary["ran"]

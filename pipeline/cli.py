@@ -629,9 +629,13 @@ def cmd_batch(args) -> int:
     def progress(done, total, ok, bad, per_min):
         bar("batch", done, total, f"{ok} lifted, {bad} failed, {per_min:.1f} objects/min")
 
+    def stage(line):
+        print(line, file=sys.stderr, flush=True)
+
     summary = run_batch(
         scenario, args.demo, objects, Path(args.out), address=args.address, workers=args.workers,
         partial=args.partial, retry_errors=args.retry_errors, progress=None if bar is None else progress,
+        stage=None if args.quiet else stage,
     )  # fmt: skip
     table = read_results(Path(args.out))
     if args.json:
@@ -643,7 +647,8 @@ def cmd_batch(args) -> int:
         print(
             f"{summary['objects']} objects: {summary['skipped']} had a result, {summary['ran']} ran "
             f"({summary['succeeded']} lifted, {summary['failed']} failed, {summary['errors']} errors) in "
-            f"{summary['seconds']:.0f} s, {summary['objects_per_min']:.1f} objects/min"
+            f"{summary['total_s']:.0f} s: {summary['startup_s']:.0f} s to learn and start Ray, then "
+            f"{summary['seconds']:.0f} s of trials, {summary['objects_per_min']:.1f} objects/min"
         )
         print(f"results: {lifted}/{len(rows)} lifted, {errors} errors; table: {Path(args.out) / 'results'} (Parquet)")
         for worker, mb in sorted(summary["peak_rss_mb_per_worker"].items()):
