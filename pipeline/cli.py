@@ -50,6 +50,40 @@ def _port(text: str) -> int:
     return value
 
 
+_BARE_JSON = "\0stdout"
+
+
+def _add_json_arg(p: argparse.ArgumentParser, what: str) -> None:
+    """--json FILE, one convention for every command: FILE, or '-' for standard output (the human
+    text then goes nowhere, so the output parses). A bare --json is the old spelling of '--json -'."""
+    p.add_argument(
+        "--json", nargs="?", const=_BARE_JSON, metavar="FILE", help=f"write {what} as JSON to FILE ('-': stdout)"
+    )
+
+
+def _resolve_json(args) -> None:
+    """Before any work: a bare --json becomes '-' (with a deprecation line); a FILE must be writable."""
+    if args.json == _BARE_JSON:
+        print("grasp-transfer: --json without FILE is deprecated; use --json - for standard output", file=sys.stderr)
+        args.json = "-"
+    if args.json and args.json != "-":
+        check_writable(Path(args.json), "--json")
+
+
+def _emit_json(args, doc) -> bool:
+    """Writes doc where --json says; True when that was standard output (print nothing else then)."""
+    from pipeline.files import write_text_atomically
+
+    if not args.json:
+        return False
+    text = json.dumps(doc, indent=2) + "\n"
+    if args.json == "-":
+        sys.stdout.write(text)
+        return True
+    write_text_atomically(Path(args.json), text)
+    return False
+
+
 def _add_scenario_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scenario", metavar="FILE", help="scenario YAML (default: models/scenarios/default.yaml)")
     p.add_argument("--scenario-text", metavar="YAML", help="YAML laid over the scenario, e.g. '{seed: 3}'")
@@ -116,8 +150,7 @@ def cmd_demos(args) -> int:
                     "file": str(demo_dir(hand_id) / f"{name}.yaml"),
                 }
             )
-    if args.json:
-        print(json.dumps(rows, indent=2))
+    if _emit_json(args, rows):
         return 0
     for r in rows:
         default = " (the type's default)" if r["default_for_type"] else ""
@@ -144,9 +177,7 @@ def cmd_hands(args) -> int:
                 "fingers": [f.name for f in h.fingers],
             }
         )
-    if args.json:
-        print(json.dumps(rows, indent=2))
-    else:
+    if not _emit_json(args, rows):
         for r in rows:
             print(
                 f"{r['id']:<12} {r['name']}  ({r['links']} links, {r['actuated_joints']} actuated, on {r['arm']}, "
@@ -164,8 +195,7 @@ def cmd_objects(args) -> int:
             rows.append(describe(url))
         except UserError as e:
             rows.append({"id": url, "kind": "ycb", "name": "", "extents_m": None, "mass_kg": None, "error": str(e)})
-    if args.json:
-        print(json.dumps(rows, indent=2))
+    if _emit_json(args, rows):
         return 0
     for r in rows:
         if r["extents_m"] is None:
@@ -193,9 +223,7 @@ def cmd_object(args) -> int:
         "sdf": str(m.sdf_path),
         "prepared_s": round(time.perf_counter() - t0, 2),
     }
-    if args.json:
-        print(json.dumps(row, indent=2))
-    else:
+    if not _emit_json(args, row):
         size = " x ".join(f"{x * 100:.1f}" for x in row["extents_m"])
         parts = f"{len(m.parts)} convex part{'s' if len(m.parts) != 1 else ''}"
         poses = f"{len(m.rest_poses)} resting pose{'s' if len(m.rest_poses) != 1 else ''}"
@@ -334,12 +362,11 @@ def cmd_plan(args) -> int:
 
 def cmd_bench(args) -> int:
     from pipeline.bench import run_benchmark
-    from pipeline.files import write_text_atomically
 
     scenario = _scenario(args)
-    if args.json:
-        check_writable(Path(args.json), "--json")
     r = run_benchmark(scenario, repeats=args.repeats)
+    if _emit_json(args, r):
+        return 0
     s = r["settings"]
     print(
         f"{s['demo']} -> {s['object']}: {s['candidates']} candidates x {s['steps']} steps, "
@@ -350,8 +377,6 @@ def cmd_bench(args) -> int:
     print(f"  optimise (1000)   {r['optimise_1000_s']:8.3f} s   target 1.0 s")
     print(f"  cluster           {r['cluster_s']:8.3f} s")
     print(f"  per-candidate loop over Drake / batched: {r['naive_over_vectorised']:.1f} x")
-    if args.json:
-        write_text_atomically(Path(args.json), json.dumps(r, indent=2) + "\n")
     return 0
 
 
@@ -361,9 +386,7 @@ def cmd_bench_fk(args) -> int:
 
     hand = load_hand(_scenario(args).hand)
     r = benchmark_fk(hand, n=args.n, n_drake=args.n_drake, repeats=args.repeats)
-    if args.json:
-        print(json.dumps(r, indent=2))
-    else:
+    if not _emit_json(args, r):
         print(f"hand {r['hand']}: {r['bodies']} bodies, n = {r['n']} configurations, median of {args.repeats} runs")
         print(f"  vectorised FK          {r['vectorised_configs_per_s']:12.0f} configs/s")
         print(f"  Drake loop (Calc...)   {r['drake_loop_configs_per_s']:12.0f} configs/s")
@@ -467,13 +490,18 @@ def _print_progress(quiet: bool):
 def _write_trials(path: Path, trials, complete: bool = True) -> None:
     """The trials and their summaries as JSON; `complete` False while the run is still going (the
     file is rewritten whole, atomically, after each trial, so an interrupted run keeps what it did)."""
-    from pipeline.evaluate import summary
     from pipeline.files import write_text_atomically
+
+    write_text_atomically(path, json.dumps(_trials_doc(trials, complete), indent=1) + "\n")
+
+
+def _trials_doc(trials, complete: bool = True) -> dict:
+    from pipeline.evaluate import summary
 
     doc = {"complete": complete, "trials": [t.as_dict() for t in trials], "summary": summary(trials)}
     for m in {t.method for t in trials}:
         doc[f"summary_{m}"] = summary([t for t in trials if t.method == m])
-    write_text_atomically(path, json.dumps(doc, indent=1) + "\n")
+    return doc
 
 
 def cmd_inspect(args) -> int:
@@ -555,8 +583,6 @@ def cmd_evaluate(args) -> int:
     from pipeline.hand import load_hand
 
     scenario = _scenario(args)
-    if args.json:
-        check_writable(Path(args.json), "--json")
     load_hand(scenario.hand)
     partial, train_partial = args.partial or args.train_partial, args.train_partial
     if args.protocol:
@@ -587,11 +613,14 @@ def cmd_evaluate(args) -> int:
         noise = (mm, deg)
     logging.getLogger("drake").setLevel(logging.WARNING)
     t0 = time.perf_counter()
-    report, finished = _print_progress(args.quiet), []
+    # JSON on standard output: the per-trial lines would break it.
+    report, finished = _print_progress(args.quiet or args.json == "-"), []
+
+    to_file = bool(args.json) and args.json != "-"
 
     def progress(done, total, t):
         finished.append(t)
-        if args.json:
+        if to_file:
             _write_trials(Path(args.json), finished, complete=False)
         report(done, total, t)
 
@@ -599,8 +628,11 @@ def cmd_evaluate(args) -> int:
         scenario, pairs, args.seeds, methods, noise, progress=progress,
         partial=partial, train_partial=train_partial, other_poses=other_poses,
     )  # fmt: skip
-    if args.json:
+    if to_file:
         _write_trials(Path(args.json), trials)
+    elif args.json == "-":
+        sys.stdout.write(json.dumps(_trials_doc(trials), indent=1) + "\n")
+        return 0
     if not args.quiet:
         print(tables(trials))
         print(f"{len(trials)} trials in {time.perf_counter() - t0:.0f} s")
@@ -638,9 +670,7 @@ def cmd_batch(args) -> int:
         stage=None if args.quiet else stage,
     )  # fmt: skip
     table = read_results(Path(args.out))
-    if args.json:
-        print(json.dumps(summary, indent=2))
-    elif not args.quiet:
+    if not _emit_json(args, summary) and not args.quiet:
         rows = table.to_pylist()
         lifted = sum(1 for r in rows if r["success"])
         errors = sum(1 for r in rows if r["error"])
@@ -662,8 +692,7 @@ def cmd_bench_batch(args) -> int:
     scenario = _scenario(args)
     logging.getLogger("drake").setLevel(logging.WARNING)
     rows = benchmark(scenario, args.demo, args.count, args.workers, args.seed)
-    if args.json:
-        print(json.dumps(rows, indent=2))
+    if _emit_json(args, rows):
         return 0
     print(f"{args.count} random objects (seed {args.seed}), demonstration {args.demo}, cold object cache per run:")
     for r in rows:
@@ -741,7 +770,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--partial", action="store_true", help="the planner sees two simulated depth views, not the mesh")
     p.add_argument("--train-partial", action="store_true", help="learn from two depth views too (implies --partial)")
     _add_verify_arg(p)
-    p.add_argument("--json", metavar="FILE", help="write every trial and the summary")
+    _add_json_arg(p, "every trial and the summary")
     p.add_argument("--quiet", action="store_true", help="no line per trial")
     p.set_defaults(func=cmd_evaluate)
 
@@ -756,7 +785,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--partial", action="store_true", help="the planner sees two simulated depth views, not the mesh")
     p.add_argument("--retry-errors", action="store_true", help="rerun the objects whose result is an error")
     _add_verify_arg(p)
-    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    _add_json_arg(p, "the summary")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=cmd_batch)
 
@@ -767,7 +796,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--count", type=COUNT, default=24, help="random objects per run")
     p.add_argument("--workers", type=COUNT, nargs="+", default=[1, 2], help="worker counts, run in turn")
     p.add_argument("--seed", type=SEED, default=0, help="seed of the random objects")
-    p.add_argument("--json", action="store_true")
+    _add_json_arg(p, "the result")
     p.set_defaults(func=cmd_bench_batch)
 
     p = sub.add_parser("random-objects", help="write random procedural objects (meshes) for batches")
@@ -779,15 +808,15 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("demos", help="the demonstrations of each hand's library (grasp type, object, fingers)")
     p.add_argument("--hand", help="only this hand's")
-    p.add_argument("--json", action="store_true")
+    _add_json_arg(p, "the result")
     p.set_defaults(func=cmd_demos)
 
     p = sub.add_parser("hands", help="list the hand descriptions")
-    p.add_argument("--json", action="store_true")
+    _add_json_arg(p, "the result")
     p.set_defaults(func=cmd_hands)
 
     p = sub.add_parser("objects", help="list the objects it knows (bundled and YCB) with size and mass")
-    p.add_argument("--json", action="store_true")
+    _add_json_arg(p, "the result")
     p.set_defaults(func=cmd_objects)
 
     p = sub.add_parser("learn", help="learn contact models and the hand configuration model from a demonstration")
@@ -844,13 +873,13 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("object", help="prepare one object (bundled id, package:// URL or mesh file) and describe it")
     p.add_argument("object", help="bundled id, package:// URL, or mesh file (.obj .stl .ply .gltf .glb)")
     p.add_argument("--scale", type=float, default=1.0, help="factor from the file's units to metres (mm: 0.001)")
-    p.add_argument("--json", action="store_true")
+    _add_json_arg(p, "the result")
     p.set_defaults(func=cmd_object)
 
     p = sub.add_parser("bench", help="benchmark the transfer stages (features, query, optimise, cluster)")
     _add_scenario_args(p)
     p.add_argument("--repeats", type=COUNT, default=3)
-    p.add_argument("--json", metavar="FILE", help="write the figures as JSON")
+    _add_json_arg(p, "the figures")
     p.set_defaults(func=cmd_bench)
 
     p = sub.add_parser("bench-fk", help="benchmark batched hand FK against a loop over Drake")
@@ -859,7 +888,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--n", type=COUNT, default=1000, help="configurations for the vectorised FK")
     p.add_argument("--n-drake", type=COUNT, default=200, help="configurations for the Drake loop")
     p.add_argument("--repeats", type=COUNT, default=5)
-    p.add_argument("--json", action="store_true")
+    _add_json_arg(p, "the result")
     p.set_defaults(func=cmd_bench_fk)
     return parser
 
@@ -868,6 +897,8 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
+        if getattr(args, "json", None) is not None:
+            _resolve_json(args)
         return args.func(args)
     except UserError as e:
         print(f"grasp-transfer: error: {e}", file=sys.stderr)

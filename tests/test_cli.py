@@ -10,7 +10,7 @@ from pipeline.cli import main
 
 def test_bench_fk_runs_without_naming_a_hand(capsys):
     # The README's `make bench-fk` runs it bare: the scenario's hand.
-    assert main(["bench-fk", "--n", "20", "--n-drake", "5", "--repeats", "1", "--json"]) == 0
+    assert main(["bench-fk", "--n", "20", "--n-drake", "5", "--repeats", "1", "--json", "-"]) == 0
     r = json.loads(capsys.readouterr().out)
     assert r["hand"] == "dlr_hit_2" and r["max_abs_error"] < 1e-9
 
@@ -145,7 +145,7 @@ def test_a_mesh_without_thickness_is_refused_in_one_line(faces, tmp_path, capsys
 def test_demos_lists_each_hands_library(capsys):
     from pipeline.demonstration import available_demos
 
-    assert main(["demos", "--json"]) == 0
+    assert main(["demos", "--json", "-"]) == 0
     rows = json.loads(capsys.readouterr().out)
     for hand in ("dlr_hit_2", "dlr_hand_2", "allegro"):
         names = [r["name"] for r in rows if r["hand"] == hand]
@@ -204,3 +204,16 @@ def test_evaluate_writes_each_trial_as_it_finishes(tmp_path, monkeypatch):
     assert main([*argv, "--json", str(out)]) == 130
     doc = json.loads(out.read_text())
     assert doc["complete"] is False and len(doc["trials"]) == 1 and doc["summary"]["trials"] == 1
+
+
+def test_json_is_a_file_or_standard_output_everywhere_and_the_bare_flag_is_deprecated(tmp_path, capsys):
+    out = tmp_path / "hands.json"
+    assert main(["hands", "--json", str(out)]) == 0
+    written = json.loads(out.read_text())
+    assert {h["id"] for h in written} >= {"dlr_hit_2", "dlr_hand_2", "allegro"}
+    capsys.readouterr()
+    assert main(["hands", "--json", "-"]) == 0
+    assert json.loads(capsys.readouterr().out) == written
+    assert main(["hands", "--json"]) == 0
+    captured = capsys.readouterr()
+    assert json.loads(captured.out) == written and "deprecated" in captured.err

@@ -83,7 +83,7 @@ def _cli(*args, cwd=None):
 
 
 def test_cli_lists_hands_as_json():
-    r = _cli("hands", "--json")
+    r = _cli("hands", "--json", "-")
     assert r.returncode == 0, r.stderr
     rows = json.loads(r.stdout)
     by_id = {row["id"]: row for row in rows}

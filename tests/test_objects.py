@@ -203,7 +203,7 @@ def test_bad_files_are_one_line_errors(tmp_path, cache, name, content, needle):
 
 
 def test_cli_objects_lists_bundled_and_ycb():
-    r = subprocess.run([sys.executable, "-m", "pipeline.cli", "objects", "--json"], capture_output=True, text=True)
+    r = subprocess.run([sys.executable, "-m", "pipeline.cli", "objects", "--json", "-"], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     rows = json.loads(r.stdout)
     ids = [row["id"] for row in rows]
@@ -226,7 +226,7 @@ def test_cli_object_errors_are_one_line_exit_2(tmp_path, cache):
     assert not cache.exists() or not any(cache.iterdir())  # nothing half-made in the cache
     # The same file with its scale given is a fine object.
     r = subprocess.run(
-        [sys.executable, "-m", "pipeline.cli", "object", str(mm), "--scale", "0.001", "--json"],
+        [sys.executable, "-m", "pipeline.cli", "object", str(mm), "--scale", "0.001", "--json", "-"],
         capture_output=True,
         text=True,
         env=env,
