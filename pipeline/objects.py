@@ -35,7 +35,11 @@ MAX_EXTENT_M = 2.0
 # faces has no volume for physics to hold.
 MIN_THICKNESS_M = 0.001
 # Bump when the processing or decomposition changes, so that cached results are rebuilt.
-PIPELINE_VERSION = 1
+PIPELINE_VERSION = 2
+# Holes (in voxels of the remeshing grid, extent / 80) that the remeshing seals before it fills the
+# inside: a scan with a few faces missing is a solid, not a shell (measured: a 4 cm sphere with 5% of
+# its faces removed came out at 9% of its volume). A mug's opening or a handle's hole is far wider.
+SEAL_VOXELS = 3
 
 
 @dataclasses.dataclass
@@ -421,10 +425,19 @@ def make_watertight(mesh, pitch_fraction: float = 1 / 80):
         return outward(m)
     if all(closed(p) for p in pieces):
         return _union([outward(p) for p in pieces])
+    from scipy import ndimage
+
     pitch = float(m.extents.max()) * pitch_fraction
-    voxels = m.voxelized(pitch).fill()
-    remeshed = voxels.marching_cubes
-    # marching_cubes works in voxel indices; map back to metres.
+    voxels = m.voxelized(pitch)
+    k = SEAL_VOXELS
+    shell = np.pad(voxels.matrix, k + 1)
+    # Seal the surface's small holes (dilate, fill the inside, erode back), so that the inside of a
+    # leaky shell fills; what was surface stays.
+    sealed = ndimage.binary_dilation(shell, iterations=k)
+    solid = ndimage.binary_erosion(ndimage.binary_fill_holes(sealed), iterations=k, border_value=0) | shell
+    remeshed = trimesh.voxel.ops.matrix_to_marching_cubes(solid)
+    # marching cubes works in (padded) voxel indices; map back to metres.
+    remeshed.apply_translation(-float(k + 1) * np.ones(3))
     remeshed.apply_transform(voxels.transform)
     remeshed = trimesh.smoothing.filter_taubin(remeshed, iterations=10)
     remeshed.merge_vertices()

@@ -250,3 +250,26 @@ def test_the_convex_decomposition_runs_apart_and_a_failure_is_one_line():
     with pytest.raises(UserError) as e:
         decompose(box, timeout_s=0.0)
     assert "timed out" in str(e.value) and "coarser settings" in str(e.value) and "\n" not in str(e.value)
+
+
+def test_a_scan_with_holes_becomes_a_solid_and_a_cup_stays_open():
+    """The remeshing seals small holes before it fills the inside: a sphere with 5% of its faces
+    missing is the solid sphere (it came out a hollow shell of 9% of the volume), while an open cup
+    with a few faces missing keeps its cavity."""
+    from pipeline.objects import make_watertight
+
+    rng = np.random.default_rng(0)
+    sphere = trimesh.creation.icosphere(subdivisions=4, radius=0.04)
+    sphere.update_faces(rng.random(len(sphere.faces)) > 0.05)
+    sphere.remove_unreferenced_vertices()
+    solid = make_watertight(sphere)
+    assert solid.is_watertight and solid.volume == pytest.approx(4 / 3 * np.pi * 0.04**3, rel=0.1)
+
+    outer = trimesh.creation.cylinder(radius=0.04, height=0.09)
+    inner = trimesh.creation.cylinder(radius=0.036, height=0.09)
+    inner.apply_translation([0, 0, 0.006])
+    cup = outer.difference(inner)
+    cup.update_faces(rng.random(len(cup.faces)) > 0.02)
+    cup.remove_unreferenced_vertices()
+    walls = make_watertight(cup)
+    assert walls.is_watertight and walls.volume < 0.4 * outer.volume
