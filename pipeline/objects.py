@@ -511,8 +511,18 @@ def decompose(mesh, settings: Decomposition | None = None, timeout_s: float = CO
         parts, why_again = _coacd_isolated(vertices, faces, FALLBACK, timeout_s)
         if parts is None:
             raise UserError(f"convex decomposition failed: CoACD {why}, and with coarser settings {why_again}")
-    hulls = [trimesh.Trimesh(v, f).convex_hull for v, f in parts]
-    return [h for h in hulls if h.volume > 1e-12], time.perf_counter() - t0
+    hulls = []
+    for v, f in parts:
+        # CoACD can return a sliver of 3 points: no volume, and no hull to take.
+        if len(np.unique(np.round(v, 9), axis=0)) < 4:
+            continue
+        try:
+            hull = trimesh.Trimesh(v, f).convex_hull
+        except Exception:  # noqa: BLE001 - qhull's error on a flat part
+            continue
+        if hull.volume > 1e-12:
+            hulls.append(hull)
+    return hulls, time.perf_counter() - t0
 
 
 def inertia_of(mesh, mass: float) -> tuple[np.ndarray, np.ndarray]:
