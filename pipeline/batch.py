@@ -215,6 +215,32 @@ def run_object(scenario_yaml: str, learned, demo, object_id: str, seed: int, par
     return row
 
 
+# Process titles of the agents a local Ray starts beside its raylet. When the driver is killed
+# (kill -9) they outlive it, re-parented to init, until they notice the raylet is gone (measured:
+# 65-110 s); the next local start ends them at once.
+_RAY_AGENTS = ("ray::DashboardAgent", "ray::RuntimeEnvAgent")
+
+
+def end_orphaned_ray_agents() -> int:
+    """Kills this user's Ray agents whose raylet is gone (their parent, init or a subreaper, is not
+    a raylet); a running Ray's agents, children of its raylet, are left alone. Returns how many."""
+    import psutil
+
+    ended = 0
+    for proc in psutil.process_iter(["name", "cmdline", "uids"]):
+        try:
+            title = " ".join(proc.info["cmdline"] or [proc.info["name"] or ""])
+            if proc.info["uids"].real != os.getuid() or not title.startswith(_RAY_AGENTS):
+                continue
+            parent = proc.parent()
+            if parent is None or "raylet" not in " ".join(parent.cmdline() or [parent.name()]):
+                proc.kill()
+                ended += 1
+        except (psutil.Error, AttributeError):
+            continue
+    return ended
+
+
 def start_ray(address: str | None, workers: int | None):
     """Connects to the cluster at `address`, or starts a local Ray of `workers` CPUs (default: all)
     whose servers listen on 127.0.0.1 only, without the dashboard. Returns the ray module."""
@@ -229,6 +255,8 @@ def start_ray(address: str | None, workers: int | None):
     for name in ("DRAKE_MODELS_DIR", "GRASP_TRANSFER_CACHE"):
         if os.environ.get(name):
             runtime_env["env_vars"][name] = os.environ[name]
+    if address is None:
+        end_orphaned_ray_agents()
     try:
         if address is None:
             ray.init(

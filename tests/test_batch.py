@@ -210,3 +210,21 @@ def test_a_rerun_with_another_definition_is_refused_and_a_changed_file_runs_agai
     mesh.write_text("v 0 0 1\n")  # the file changed since its row was written
     todo, older = plan_batch([str(mesh)], store, retry_errors=False)
     assert todo == [str(mesh)] and list(older) == [str(mesh)]
+
+
+def test_a_new_local_ray_ends_the_agents_a_killed_driver_left():
+    """After kill -9 of a driver, Ray's agents outlive it for a minute or two (measured 65-110 s);
+    starting a local Ray ends any whose raylet is gone, and only those."""
+    from pipeline.batch import end_orphaned_ray_agents
+
+    orphan = subprocess.Popen(["bash", "-c", 'exec -a "ray::DashboardAgent" sleep 300'])
+    other = subprocess.Popen(["bash", "-c", 'exec -a "not-ray" sleep 300'])
+    try:
+        _wait_for(lambda: "ray::DashboardAgent" in " ".join(psutil.Process(orphan.pid).cmdline()), 10)
+        assert end_orphaned_ray_agents() >= 1
+        assert orphan.wait(timeout=10) == -signal.SIGKILL
+        assert other.poll() is None
+    finally:
+        for p in (orphan, other):
+            if p.poll() is None:
+                p.kill()
