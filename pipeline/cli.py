@@ -111,8 +111,6 @@ def _scenario(args):
 
         scenario.hand = load_demonstration(args.demo).hand
     if getattr(args, "verify", None) is not None:
-        if args.verify < 0:
-            raise UserError(f"--verify takes the number of candidates to simulate first (0: none), not {args.verify}")
         scenario.planning.verify.candidates = args.verify
     return scenario
 
@@ -647,8 +645,6 @@ def cmd_batch(args) -> int:
     scenario = _scenario(args)
     check_writable(Path(args.out), "--out", folder=True)
     load_hand(scenario.hand)
-    if args.workers is not None and args.workers < 1:
-        raise UserError(f"--workers must be at least 1, not {args.workers}")
     if args.address and args.workers:
         raise UserError("--workers sizes the local Ray; a cluster given by --address has its own")
     objects = find_objects(args.objects)
