@@ -84,6 +84,26 @@ def _emit_json(args, doc) -> bool:
     return False
 
 
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not value > 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"must be a positive number, not {text}")
+    return value
+
+
+def _add_user_mesh_args(p: argparse.ArgumentParser) -> None:
+    """--scale, --mass, --density: how a user's mesh file becomes an object (the scenario's user_mesh)."""
+    p.add_argument("--scale", type=_positive_float, help="factor from a mesh file's units to metres (mm: 0.001)")
+    p.add_argument("--mass", type=_positive_float, metavar="KG", help="a mesh file's mass (default: from --density)")
+    p.add_argument(
+        "--density", type=_positive_float, metavar="KG_PER_M3",
+        help="density that gives a mesh file its mass from its volume (default: the scenario's, 500)",
+    )  # fmt: skip
+
+
 def _add_scenario_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scenario", metavar="FILE", help="scenario YAML (default: models/scenarios/default.yaml)")
     p.add_argument("--scenario-text", metavar="YAML", help="YAML laid over the scenario, e.g. '{seed: 3}'")
@@ -112,6 +132,9 @@ def _scenario(args):
         scenario.hand = load_demonstration(args.demo).hand
     if getattr(args, "verify", None) is not None:
         scenario.planning.verify.candidates = args.verify
+    for flag, field in (("scale", "scale"), ("mass", "mass_kg"), ("density", "density")):
+        if getattr(args, flag, None) is not None:
+            setattr(scenario.user_mesh, field, getattr(args, flag))
     return scenario
 
 
@@ -207,8 +230,9 @@ def cmd_objects(args) -> int:
 def cmd_object(args) -> int:
     from pipeline.objects import load_object
 
+    scenario = _scenario(args)
     t0 = time.perf_counter()
-    m = load_object(args.object, scale=args.scale)
+    m = load_object(args.object, **scenario.user_mesh.options())
     row = {
         "id": m.id,
         "source": m.source,
@@ -313,7 +337,7 @@ def cmd_plan(args) -> int:
         p, n = load_cloud(args.cloud)
         X_WO = np.eye(4)
     else:
-        obj = load_object(args.object, scale=args.scale)
+        obj = load_object(args.object, **scenario.user_mesh.options())
         X_WO = object_pose(obj, scenario.planning)
     if args.model:
         learned = load(Path(args.model))
@@ -512,7 +536,7 @@ def cmd_inspect(args) -> int:
     if args.html:
         check_writable(Path(args.html), "--html")
     demo = load_demonstration(args.demo, scenario.hand)
-    check_objects([args.object])
+    check_objects([args.object], scenario.user_mesh)
     logging.getLogger("drake").setLevel(logging.WARNING)
     meshcat = start_meshcat(args.port)
     if not args.quiet and not args.html:
@@ -768,6 +792,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_verify_arg(p)
     _add_json_arg(p, "every trial and the summary")
     p.add_argument("--quiet", action="store_true", help="no line per trial")
+    _add_user_mesh_args(p)
     p.set_defaults(func=cmd_evaluate)
 
     p = sub.add_parser("batch", help="transfer a grasp to every object of a folder or pattern, on Ray (resumable)")
@@ -783,6 +808,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_verify_arg(p)
     _add_json_arg(p, "the summary")
     p.add_argument("--quiet", action="store_true")
+    _add_user_mesh_args(p)
     p.set_defaults(func=cmd_batch)
 
     p = sub.add_parser("bench-batch", help="batch throughput with 1 and 2 local workers, side by side")
@@ -842,7 +868,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--hand", help="hand id (default: the scenario's, dlr_hit_2)")
     p.add_argument("--object", help="bundled id, package:// URL or mesh file")
     p.add_argument("--cloud", help="plan on a cloud file instead (.ply, .pcd, .npy; metres, world frame)")
-    p.add_argument("--scale", type=float, default=1.0, help="mesh units to metres")
+    _add_user_mesh_args(p)
     p.add_argument("--seed", type=SEED, help="default: the scenario's seed")
     p.add_argument("--candidates", type=COUNT, help="annealed candidates (default: the scenario's)")
     p.add_argument("--partial", action="store_true", help="plan on two simulated depth views of the object")
@@ -864,11 +890,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--port", type=_port, help="Meshcat port (localhost only)")
     p.add_argument("--duration", type=float, help="serve this many seconds (default: until Ctrl-C)")
     p.add_argument("--quiet", action="store_true")
+    _add_user_mesh_args(p)
     p.set_defaults(func=cmd_inspect)
 
     p = sub.add_parser("object", help="prepare one object (bundled id, package:// URL or mesh file) and describe it")
     p.add_argument("object", help="bundled id, package:// URL, or mesh file (.obj .stl .ply .gltf .glb)")
-    p.add_argument("--scale", type=float, default=1.0, help="factor from the file's units to metres (mm: 0.001)")
+    _add_scenario_args(p)
+    _add_user_mesh_args(p)
     _add_json_arg(p, "the result")
     p.set_defaults(func=cmd_object)
 

@@ -231,7 +231,7 @@ def run_trial_detailed(
     from pipeline.refine import Workcell, refine
     from pipeline.simulate import execute_plan
 
-    model = load_object(object_id)
+    model = load_object(object_id, **scenario.user_mesh.options())
     if split is None:
         split = "training" if model.id == demo.object.id else "novel"
     rest, yaw, rng = _placement(model, seed, rest_poses_of(model, demo, split))
@@ -353,12 +353,14 @@ def run_trial_detailed(
     return trial, detail
 
 
-def check_objects(object_ids) -> dict:
-    """Loads (and so checks) every object before the first trial; returns {id: ObjectModel}.
-    A bad one raises UserError at once, not an hour in."""
-    from pipeline.objects import load_object
+def check_objects(object_ids, user_mesh=None) -> dict:
+    """Loads (and so checks) every object before the first trial, user meshes as `user_mesh`
+    (pipeline.objects.UserMeshConfig) says; returns {id: ObjectModel}. A bad one raises UserError
+    at once, not an hour in."""
+    from pipeline.objects import UserMeshConfig, load_object
 
-    return {o: load_object(o) for o in object_ids}
+    options = (user_mesh or UserMeshConfig()).options()
+    return {o: load_object(o, **options) for o in object_ids}
 
 
 def run_trials(
@@ -393,7 +395,7 @@ def run_trials(
     pairs = [(p[0], p[1], p[2] if len(p) > 2 else scenario.hand) for p in pairs]
     scenarios = {h: dataclasses.replace(scenario, hand=h) for _, _, h in pairs}
     demos = {(h, name): load_demonstration(name, h) for name, _, h in pairs}
-    models = check_objects({o for _, objects, _ in pairs for o in objects})
+    models = check_objects({o for _, objects, _ in pairs for o in objects}, scenario.user_mesh)
 
     def splits(demo, o):
         if models[o].id != demo.object.id:

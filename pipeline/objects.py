@@ -83,6 +83,24 @@ class Decomposition:
 
 
 @dataclasses.dataclass
+class UserMeshConfig:
+    """How a user's mesh file becomes an object (bundled and YCB objects bring their own size and
+    mass): the scenario's `user_mesh`, and --scale, --mass, --density on the command line."""
+
+    # Factor from the file's units to metres (a file in millimetres: 0.001).
+    scale: float = 1.0
+    # Mass (kg); 0: the watertight volume times `density`.
+    mass_kg: float = 0.0
+    # Density (kg/m^3) that gives the mass when mass_kg is 0 (household plastic, card and glass
+    # containers with air inside: a few hundred).
+    density: float = 500.0
+
+    def options(self) -> dict:
+        """load_object's keyword arguments."""
+        return {"scale": self.scale, "density": self.density, "mass": self.mass_kg}
+
+
+@dataclasses.dataclass
 class ObjectModel:
     """A graspable object: its surface, its collision parts, its physics model and resting poses.
 
@@ -817,13 +835,17 @@ def _ycb_info(sdf: Path) -> tuple[Path, str, float, str]:
 
 
 def load_object(
-    spec: str, scale: float = 1.0, density: float = 500.0, settings: Decomposition | None = None
+    spec: str, scale: float = 1.0, density: float = 500.0, settings: Decomposition | None = None, mass: float = 0.0
 ) -> ObjectModel:
     """Returns the ObjectModel of a bundled id, a package:// URL (SDF or mesh) or a mesh file.
 
-    User meshes and YCB objects are made watertight, decomposed and cached by content; their mass
-    comes from the SDF where it gives one, otherwise from `density` (kg/m^3).
+    User meshes and YCB objects are made watertight, decomposed and cached by content (and by scale,
+    mass and density); their mass comes from the SDF where it gives one, else `mass` (kg) when
+    positive, else the volume times `density` (kg/m^3). Bundled objects ignore scale, mass and
+    density (their catalogue fixes them).
     """
+    if not (scale > 0 and density > 0 and mass >= 0 and all(map(math.isfinite, (scale, density, mass)))):
+        raise UserError(f"scale and density must be positive and mass not negative, not {scale}, {density}, {mass}")
     ids = bundled_ids()
     if spec in ids:
         folder = models_dir() / "objects" / spec
@@ -837,16 +859,17 @@ def load_object(
         path = Path(spec)
         if not path.exists():
             raise UserError(f"unknown object '{spec}': not a bundled id ({', '.join(ids[:4])}, ...) nor a file")
-    visual_uri, mass, name = None, 0.0, _safe_name(path.stem)
+    visual_uri, name = None, _safe_name(path.stem)
     if path.suffix.lower() in (".sdf", ".urdf"):
-        mesh_path, uri, mass, name = _ycb_info(path)
+        mesh_path, uri, sdf_mass, name = _ycb_info(path)
+        mass = sdf_mass or mass
         # Drake draws the original visual (glTF with textures; it turns glTF z-up itself).
         visual_uri = uri if "://" in uri else str(mesh_path)
         path = mesh_path
     raw = path.read_bytes() if path.is_file() else b""
     s = settings or Decomposition()
     key = hashlib.sha256(
-        raw + repr((scale, dataclasses.astuple(s), PIPELINE_VERSION, path.suffix.lower())).encode()
+        raw + repr((scale, dataclasses.astuple(s), PIPELINE_VERSION, path.suffix.lower(), density, mass)).encode()
     ).hexdigest()[:16]
     folder = cache_dir() / f"{name}-{key}"
     meta_path = folder / "meta.json"
@@ -877,7 +900,7 @@ def load_object(
     meta = json.loads(meta_path.read_text())
     if not meta.get("rest_poses"):  # an interrupted earlier preparation
         shutil.rmtree(folder, ignore_errors=True)
-        return load_object(spec, scale, density, settings)
+        return load_object(spec, scale, density, settings, mass)
     return _load_folder(folder, name, spec, meta["name"], "stable", meta["mass_kg"], meta["decomposition_s"], meta)
 
 

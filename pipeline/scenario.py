@@ -15,6 +15,7 @@ from pipeline.errors import UserError
 from pipeline.features import FeatureConfig
 from pipeline.hand_model import HandModelConfig
 from pipeline.judge import EvaluationConfig
+from pipeline.objects import UserMeshConfig
 from pipeline.paths import models_dir
 from pipeline.plan import PlanConfig
 from pipeline.refine import RefineConfig
@@ -115,6 +116,9 @@ class Scenario:
     evaluation: EvaluationConfig = dataclasses.field(default_factory=EvaluationConfig)
     # The scripted grasp that proves the models (make demo, tests).
     scripted_grasp: ScriptedGraspConfig = dataclasses.field(default_factory=ScriptedGraspConfig)
+    # How a user's mesh file becomes an object: its units, its mass or density (--scale, --mass,
+    # --density).
+    user_mesh: UserMeshConfig = dataclasses.field(default_factory=UserMeshConfig)
 
 
 DEFAULT_SCENARIO = "default.yaml"

@@ -217,3 +217,23 @@ def test_json_is_a_file_or_standard_output_everywhere_and_the_bare_flag_is_depre
     assert main(["hands", "--json"]) == 0
     captured = capsys.readouterr()
     assert json.loads(captured.out) == written and "deprecated" in captured.err
+
+
+def test_a_millimetre_mesh_takes_scale_and_mass_or_density_on_every_command(tmp_path, capsys, monkeypatch):
+    import trimesh
+
+    monkeypatch.setenv("GRASP_TRANSFER_CACHE", str(tmp_path / "cache"))
+    mesh = tmp_path / "box_mm.obj"
+    trimesh.creation.box([60.0, 45.0, 30.0]).export(mesh)
+    assert main(["object", str(mesh), "--scale", "0.001", "--mass", "0.3", "--json", "-"]) == 0
+    row = json.loads(capsys.readouterr().out)
+    assert row["mass_kg"] == pytest.approx(0.3) and max(row["extents_m"]) == pytest.approx(0.06)
+    assert main(["object", str(mesh), "--scale", "0.001", "--density", "1000", "--json", "-"]) == 0
+    assert json.loads(capsys.readouterr().out)["mass_kg"] == pytest.approx(0.081, rel=1e-3)
+    from pipeline.cli import build_parser
+
+    for command in (["evaluate", "--demo", "x", "--object", str(mesh)], ["inspect", "--demo", "x", "--object", "y"],
+                    ["batch", "--demo", "x", "--objects", "y", "--out", "z"], ["plan", "--demo", "x", "--object", "y",
+                    "--out", "p.json"]):  # fmt: skip
+        args = build_parser().parse_args([*command, "--scale", "0.001", "--mass", "0.2"])
+        assert (args.scale, args.mass) == (0.001, 0.2)
