@@ -874,11 +874,21 @@ def load_object(
     folder = cache_dir() / f"{name}-{key}"
     meta_path = folder / "meta.json"
     if not meta_path.is_file():
-        mesh = make_watertight(_load_mesh_file(path, scale))
+        loaded = _load_mesh_file(path, scale)
+        # Preparing takes seconds to minutes: each stage says so on stderr, with the time so far.
+        t_prepare = time.perf_counter()
+
+        def stage(what: str) -> None:
+            print(f"preparing {name}: {what} ({time.perf_counter() - t_prepare:.1f} s)", file=sys.stderr, flush=True)
+
+        stage("making the surface watertight")
+        mesh = make_watertight(loaded)
+        stage(f"convex decomposition (CoACD, at most {COACD_TIMEOUT_S:.0f} s a try)")
         try:
             parts, seconds = decompose(mesh, s)
         except UserError as e:
             raise UserError(f"{spec}: {e}") from None
+        stage(f"{len(parts)} convex parts; checking the resting poses in simulation")
         if mass <= 0:
             mass = float(mesh.volume * density)
         meta = {
@@ -897,6 +907,7 @@ def load_object(
         except BaseException:
             shutil.rmtree(folder, ignore_errors=True)  # nothing half-made stays in the cache
             raise
+        stage("done")
     meta = json.loads(meta_path.read_text())
     if not meta.get("rest_poses"):  # an interrupted earlier preparation
         shutil.rmtree(folder, ignore_errors=True)
