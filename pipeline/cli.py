@@ -6,6 +6,7 @@ exit code 2, never a traceback.
 """
 
 import argparse
+import dataclasses
 import json
 import logging
 import sys
@@ -224,6 +225,8 @@ def cmd_objects(args) -> int:
             continue
         size = " x ".join(f"{x * 100:.1f}" for x in r["extents_m"])
         print(f"{r['id']:<52} {r['kind']:<8} {size + ' cm':<22} {r['mass_kg']:.3f} kg  {r['name']}")
+    density = _scenario(args).user_mesh.density
+    print(f"and any mesh file: its mass from --mass KG, else its volume x --density (default {density:g} kg/m^3)")
     return 0
 
 
@@ -245,6 +248,9 @@ def cmd_object(args) -> int:
         "sdf": str(m.sdf_path),
         "prepared_s": round(time.perf_counter() - t0, 2),
     }
+    if Path(args.object).is_file() and Path(args.object).suffix.lower() not in (".sdf", ".urdf"):
+        # A user's mesh: how it became this object (its mass from --mass, else volume x density).
+        row["user_mesh"] = dataclasses.asdict(scenario.user_mesh)
     if not _emit_json(args, row):
         size = " x ".join(f"{x * 100:.1f}" for x in row["extents_m"])
         parts = f"{len(m.parts)} convex part{'s' if len(m.parts) != 1 else ''}"
@@ -839,6 +845,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("objects", help="list the objects it knows (bundled and YCB) with size and mass")
     _add_json_arg(p, "the result")
+    _add_scenario_args(p)
     p.set_defaults(func=cmd_objects)
 
     p = sub.add_parser("learn", help="learn contact models and the hand configuration model from a demonstration")

@@ -228,6 +228,7 @@ def test_a_millimetre_mesh_takes_scale_and_mass_or_density_on_every_command(tmp_
     assert main(["object", str(mesh), "--scale", "0.001", "--mass", "0.3", "--json", "-"]) == 0
     row = json.loads(capsys.readouterr().out)
     assert row["mass_kg"] == pytest.approx(0.3) and max(row["extents_m"]) == pytest.approx(0.06)
+    assert row["user_mesh"] == {"scale": 0.001, "mass_kg": 0.3, "density": 500.0}
     assert main(["object", str(mesh), "--scale", "0.001", "--density", "1000", "--json", "-"]) == 0
     assert json.loads(capsys.readouterr().out)["mass_kg"] == pytest.approx(0.081, rel=1e-3)
     from pipeline.cli import build_parser
