@@ -29,8 +29,6 @@ class PackedDensities:
     read them. densities: a list of fitted PoseDensity; cell_fraction: the cell width over the cut-off."""
 
     def __init__(self, densities, cell_fraction: float = 0.5):
-        from pipeline.density import log_vmf_normaliser
-
         origins, dims, cells, spans, offsets, starts, kp, kq, klw, consts = [], [], [], [], [], [], [], [], [], []
         n_kernels = n_starts = 0
         for d in densities:
@@ -46,7 +44,7 @@ class PackedDensities:
             kp.append(d.p_[order])
             kq.append(d.q_[order])
             klw.append(d.log_w_[order])
-            log_const = d._log_position_norm() + log_vmf_normaliser(d.kappa) - np.log(2.0)
+            log_const = d.log_kernel_constant()
             t_min = 1.0 - d.orientation_cutoff if d.orientation_cutoff is not None else 0.0
             consts.append([0.5 / d.sigma_p**2, cut * cut, float(d.kappa), log_const, t_min, d.log_w_.max() + d.kappa])
             n_kernels += len(order)

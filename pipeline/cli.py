@@ -295,7 +295,8 @@ def cmd_record(args) -> int:
         out = Path(args.out) if args.out else Path(f"{demo.name}.yaml")
     check_writable(out, "--out")
     if args.interactive:
-        from pipeline.visualise import InteractiveRecorder, start_meshcat
+        from pipeline.meshcat_server import start_meshcat
+        from pipeline.visualise import InteractiveRecorder
 
         InteractiveRecorder(demo, scenario, start_meshcat(args.port), out).run()
         return 0
@@ -427,8 +428,8 @@ def cmd_scripted(args) -> int:
 
     from pipeline.files import write_text_atomically
     from pipeline.hand import load_hand
+    from pipeline.meshcat_server import start_meshcat
     from pipeline.simulate import run_scripted_grasp
-    from pipeline.visualise import start_meshcat
 
     scenario = _scenario(args)
     check_writable(Path(args.out), "--out", folder=True)
@@ -536,7 +537,8 @@ def cmd_inspect(args) -> int:
     from pipeline.demonstration import load_demonstration
     from pipeline.evaluate import check_objects
     from pipeline.files import write_text_atomically
-    from pipeline.visualise import inspect, serve_inspection, start_meshcat
+    from pipeline.meshcat_server import start_meshcat
+    from pipeline.visualise import inspect, serve_inspection
 
     scenario = _scenario(args)
     if args.html:

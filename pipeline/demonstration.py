@@ -19,7 +19,8 @@ from pydrake.common.yaml import yaml_load_typed
 
 from pipeline.errors import UserError
 from pipeline.paths import models_dir
-from pipeline.scenario import Pose
+from pipeline.placement import place_on_table
+from pipeline.poses import Pose, pose_dict, pose_matrix
 
 GRASP_TYPES = ("rim", "pinch", "pinch_support", "power", "handle", "top")
 
@@ -158,13 +159,6 @@ def load_demonstration(name_or_path: str, hand_id: str | None = None) -> Demonst
     return demo
 
 
-def _pose_dict(X: np.ndarray) -> dict:
-    from pydrake.math import RollPitchYaw, RotationMatrix
-
-    rpy = RollPitchYaw(RotationMatrix(X[:3, :3])).vector()
-    return {"xyz": [round(float(v), 6) for v in X[:3, 3]], "rpy_deg": [round(float(np.degrees(v)), 4) for v in rpy]}
-
-
 def save_demonstration(demo: Demonstration, path: Path) -> None:
     """Writes a demonstration as YAML (through a temporary file)."""
     from pipeline.files import write_text_atomically
@@ -201,21 +195,8 @@ def save_demonstration(demo: Demonstration, path: Path) -> None:
 
 def place_frames(demo: Demonstration, model) -> tuple[np.ndarray, np.ndarray]:
     """Returns (X_WP, X_WO): the place frame P (see Recording.X_PH) and the object pose, (4, 4) each."""
-    rest = model.rest_poses
-    if not 0 <= demo.object.rest_pose < len(rest):
-        raise UserError(f"demonstration {demo.name}: object {demo.object.id} has {len(rest)} resting poses")
-    X_PO = rest[demo.object.rest_pose].copy()
-    v = np.asarray(model.mesh.vertices) @ X_PO[:3, :3].T + X_PO[:3, 3]
-    X_PO[:2, 3] -= 0.5 * (v[:, :2].min(axis=0) + v[:, :2].max(axis=0))
-    c, s = np.cos(np.radians(demo.object.yaw_deg)), np.sin(np.radians(demo.object.yaw_deg))
-    X_WP = np.array([[c, -s, 0, demo.object.xy[0]], [s, c, 0, demo.object.xy[1]], [0, 0, 1, 0], [0, 0, 0, 1.0]])
-    return X_WP, X_WP @ X_PO
-
-
-def _pose_matrix(p: Pose) -> np.ndarray:
-    from pipeline.scene import pose_to_transform
-
-    return pose_to_transform(p).GetAsMatrix4()
+    o = demo.object
+    return place_on_table(model, o.rest_pose, o.xy, o.yaw_deg, what=f"demonstration {demo.name}")
 
 
 def _vector(hand, values: dict, base: np.ndarray) -> np.ndarray:
@@ -255,7 +236,7 @@ def record(demo: Demonstration, scenario, meshcat=None):
     unknown = [f for f in rec.grip_fingers if f not in hand.closing.fingers]
     if unknown:
         raise UserError(f"demonstration {demo.name}: grip_fingers names fingers hand {hand.id} cannot close: {unknown}")
-    X_WH = X_WP @ _pose_matrix(rec.X_PH)
+    X_WH = X_WP @ pose_matrix(rec.X_PH)
     direction = np.asarray(rec.approach_direction_H, float)
     direction /= np.linalg.norm(direction)
     X_WH_pre = X_WH.copy()
@@ -297,8 +278,8 @@ def record(demo: Demonstration, scenario, meshcat=None):
     closed = [f for f in (rec.grip_fingers or list(hand.closing.fingers)) if f in stopped]
 
     def point(label, X, q, X_WO=None):
-        d = _pose_dict(X)
-        o = _pose_dict(X_WO) if X_WO is not None else None
+        d = pose_dict(X)
+        o = pose_dict(X_WO) if X_WO is not None else None
         return ApproachPoint(
             X_WO=None if o is None else Pose(xyz=o["xyz"], rpy_deg=o["rpy_deg"]),
             label=label,
@@ -325,7 +306,7 @@ MAX_PRESHAPE_PENETRATION = 0.001
 def _check_preshape_clear(demo, scenario, model, X_WO, X_WH, q_open) -> None:
     """Raises UserError when the hand in its pre-shape at the grasp wrist pose lies in the object or the
     table by more than MAX_PRESHAPE_PENETRATION."""
-    from pipeline.refine import Workcell
+    from pipeline.workcell import Workcell
 
     workcell = Workcell(scenario, str(model.sdf_path), X_WO)
     q_arm = workcell.solve_ik(X_WH, q_open, np.asarray(workcell.station.arm.home, float), None, restarts=6)
@@ -353,8 +334,8 @@ def execute_demonstration(demo: Demonstration, scenario, meshcat=None, **kwargs)
     model = load_object(demo.object.id)
     _, X_WO = place_frames(demo, model)
     motion = GraspMotion(
-        X_WH_pre=_pose_matrix(demo.point("h_t").X_WH),
-        X_WH=_pose_matrix(demo.point("h_g").X_WH),
+        X_WH_pre=pose_matrix(demo.point("h_t").X_WH),
+        X_WH=pose_matrix(demo.point("h_g").X_WH),
         q_open=demo.joints("h_t", hand),
         q_contact=demo.joints("h_g", hand),
         fingers=list(demo.grip_fingers),

@@ -14,6 +14,8 @@ import numpy as np
 from scipy.spatial import cKDTree
 from scipy.special import ive, logsumexp
 
+from pipeline import _compiled
+
 LOG_2PI = np.log(2 * np.pi)
 
 
@@ -132,8 +134,15 @@ class PoseDensity:
     def n_kernels(self) -> int:
         return len(self.p_)
 
-    def _log_position_norm(self) -> float:
+    def log_position_norm(self) -> float:
+        """The log of the position kernel's normaliser, (2 pi sigma_p^2)^(-3/2)."""
         return -1.5 * (LOG_2PI + 2 * np.log(self.sigma_p))
+
+    def log_kernel_constant(self) -> float:
+        """The log of a kernel's normaliser without a feature part, as the compiled loop
+        (pipeline._compiled) adds it: the position's and the vMF's, and the 1/2 of log cosh(kappa t)
+        = kappa t + log1p(exp(-2 kappa t)) - log 2, whose other terms it sums per kernel."""
+        return self.log_position_norm() + log_vmf_normaliser(self.kappa) - np.log(2.0)
 
     def _log_feature(self, r_query: np.ndarray, r_kernel: np.ndarray) -> np.ndarray:
         s = self.sigma_r_
@@ -148,7 +157,7 @@ class PoseDensity:
         if self.orientation_cutoff is not None:
             keep = 1.0 - np.abs(np.einsum("ij,ij->i", q[i], self.q_[j])) <= self.orientation_cutoff
             i, j, d = i[keep], j[keep], d[keep]
-        logk = self.log_w_[j] + self._log_position_norm() - 0.5 * (d / self.sigma_p) ** 2
+        logk = self.log_w_[j] + self.log_position_norm() - 0.5 * (d / self.sigma_p) ** 2
         logk += log_antipodal_vmf(q[i], self.q_[j], self.kappa)
         if self.r_ is not None:
             logk += self._log_feature(r[i], self.r_[j])
@@ -185,8 +194,6 @@ class PoseDensity:
 
     def _score_compiled(self, p, q):
         """The same sum as the pair search, by the compiled grid loop (pipeline._compiled)."""
-        from pipeline import _compiled
-
         if getattr(self, "packed_", None) is None:
             self.packed_ = _compiled.PackedDensities([self])
         return _compiled.score_poses(np.ascontiguousarray(p), np.ascontiguousarray(q), 0, *self.packed_.tables)
@@ -198,7 +205,7 @@ class PoseDensity:
         found = np.isfinite(d)
         j = np.where(found, j, 0)
         t = np.einsum("nkj,nj->nk", self.q_[j], q)
-        logk = self.log_w_[j] + self._log_position_norm() - 0.5 * (np.where(found, d, 0.0) / self.sigma_p) ** 2
+        logk = self.log_w_[j] + self.log_position_norm() - 0.5 * (np.where(found, d, 0.0) / self.sigma_p) ** 2
         logk += log_vmf_normaliser(self.kappa) + log_cosh(self.kappa * t)
         if self.r_ is not None:
             z = (r[:, None, :] - self.r_[j]) / self.sigma_r_

@@ -224,12 +224,14 @@ def run_trial_detailed(
     it), "points", "normals" (the cloud the planner saw; None for the baseline), "plan" (PlanResult or
     None), "refined" (Refined), "execution_s" (the simulated plan's length, 0 when nothing was
     executed), "physics" (the judge's draw)}."""
-    from pipeline.demonstration import _pose_matrix, place_frames
+    from pipeline.demonstration import place_frames
     from pipeline.judge import draw_physics
     from pipeline.objects import load_object, object_cloud
     from pipeline.plan import hand_setup, object_pose, plan
-    from pipeline.refine import Workcell, refine
+    from pipeline.poses import pose_matrix
+    from pipeline.refine import refine
     from pipeline.simulate import execute_plan
+    from pipeline.workcell import Workcell
 
     model = load_object(object_id, **scenario.user_mesh.options())
     if split is None:
@@ -264,14 +266,14 @@ def run_trial_detailed(
     elif method == "baseline":
         demo_model = load_object(demo.object.id)
         _, X_WO_demo = place_frames(demo, demo_model)
-        X_WH = _pose_matrix(demo.point("h_g").X_WH).copy()
+        X_WH = pose_matrix(demo.point("h_g").X_WH).copy()
         X_WH[:3, 3] += _bbox_centre(model, X_seen) - _bbox_centre(demo_model, X_WO_demo)
         candidates = [(X_WH, demo.joints("h_g", kin.hand))]
     else:
         raise UserError(f"method must be one of {', '.join(METHODS)}, not {method!r}")
     plan_s = time.perf_counter() - t0
     if partial and method == "transfer":
-        from pipeline.refine import cloud_obstacle_sdf
+        from pipeline.workcell import cloud_obstacle_sdf
 
         workcell = Workcell(scenario, cloud_obstacle_sdf(p), None)
     else:
@@ -415,7 +417,7 @@ def run_trials(
     trials = []
     meshcat = None
     if out is not None:
-        from pipeline.visualise import start_meshcat
+        from pipeline.meshcat_server import start_meshcat
 
         meshcat = start_meshcat()
     several_hands = len(scenarios) > 1

@@ -14,7 +14,7 @@ from pydrake.common.yaml import yaml_load_typed
 
 from pipeline.errors import UserError
 from pipeline.paths import models_dir, resolve_url
-from pipeline.scenario import Pose
+from pipeline.poses import Pose
 
 
 @dataclasses.dataclass

@@ -48,14 +48,15 @@ def demonstration_cloud(demo, scenario, partial: bool = False) -> tuple[np.ndarr
     """Returns (points, normals) (m, 3) in world of the demonstration's object where it was at contact
     (h_g): a dense cloud of its full model, or what two simulated depth views see (partial). Seeded
     by the scenario, so learning and inspection see the same cloud."""
-    from pipeline.demonstration import _pose_matrix, place_frames
+    from pipeline.demonstration import place_frames
     from pipeline.objects import load_object, object_cloud
+    from pipeline.poses import pose_matrix
 
     model = load_object(demo.object.id)
     _, X_WO = place_frames(demo, model)
     # The hand's contacts are relative to the object where it was at contact (h_g).
     if demo.point("h_g").X_WO is not None:
-        X_WO = _pose_matrix(demo.point("h_g").X_WO)
+        X_WO = pose_matrix(demo.point("h_g").X_WO)
     rng = np.random.default_rng(scenario.seed)
     if partial:
         from pipeline.sensing import observe
@@ -73,11 +74,11 @@ def learn(demo, scenario, partial: bool = False) -> LearnedModel:
     at h_g. partial: learn from what two simulated depth views see of it instead (pipeline.sensing;
     the paper's experiment 3). Raises UserError when the hand touches nothing.
     """
-    from pipeline.demonstration import _pose_matrix
     from pipeline.features import compute_features
     from pipeline.hand import load_hand
     from pipeline.kinematics import HandKinematics, make_hand_geometry_plant
     from pipeline.link_surface import LinkSurfaces
+    from pipeline.poses import pose_matrix
 
     t0 = time.perf_counter()
     cfg = scenario.learning
@@ -91,7 +92,7 @@ def learn(demo, scenario, partial: bool = False) -> LearnedModel:
     plant, scene_graph, instance = make_hand_geometry_plant(hand)
     kin = HandKinematics(plant, instance, hand)
     surfaces = LinkSurfaces(plant, scene_graph, instance, hand.links)
-    X_WH_t, X_WH_g = _pose_matrix(demo.point("h_t").X_WH), _pose_matrix(demo.point("h_g").X_WH)
+    X_WH_t, X_WH_g = pose_matrix(demo.point("h_t").X_WH), pose_matrix(demo.point("h_g").X_WH)
     q_t, q_g = demo.joints("h_t", hand), demo.joints("h_g", hand)
     X_WL = kin.links(X_WH_g[None], q_g[None])[0]
     contact_models = learn_contact_models(features, X_WL, hand.links, surfaces, cfg.contact_model)

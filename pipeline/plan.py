@@ -14,6 +14,7 @@ from pipeline.features import compute_features
 from pipeline.grasp_quality import HoldConfig, assess
 from pipeline.grasp_quality import rank as rank_by_holding
 from pipeline.optimise import LinkProbes, OptimiseConfig, Problem, arrival_openings, cluster, optimise
+from pipeline.placement import place_on_table
 from pipeline.query_density import QueryConfig, build_query_densities
 from pipeline.verify import VerifyConfig
 
@@ -152,15 +153,7 @@ PLAN_SCHEMA = "grasp-transfer/plan/1"
 
 def object_pose(model, config: PlanConfig) -> np.ndarray:
     """Returns X_WO (4, 4): the object in its chosen resting pose, centred at object_xy, turned by yaw."""
-    from pipeline.demonstration import Demonstration, DemoObject, place_frames
-
-    placement = Demonstration(
-        name="plan",
-        object=DemoObject(
-            id=model.id, rest_pose=config.object_rest_pose, xy=list(config.object_xy), yaw_deg=config.object_yaw_deg
-        ),
-    )
-    return place_frames(placement, model)[1]
+    return place_on_table(model, config.object_rest_pose, config.object_xy, config.object_yaw_deg, what="plan")[1]
 
 
 def to_json(result: PlanResult, hand, meta: dict, top: int | None = None) -> dict:

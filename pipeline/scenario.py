@@ -8,7 +8,6 @@ import dataclasses
 from pathlib import Path
 
 from pydrake.common.yaml import yaml_load_typed
-from pydrake.multibody.plant import MultibodyPlantConfig
 
 from pipeline.contact_model import ContactModelConfig
 from pipeline.errors import UserError
@@ -18,44 +17,10 @@ from pipeline.judge import EvaluationConfig
 from pipeline.objects import UserMeshConfig
 from pipeline.paths import models_dir
 from pipeline.plan import PlanConfig
+from pipeline.poses import Pose
 from pipeline.refine import RefineConfig
+from pipeline.scene import SimulationConfig
 from pipeline.trajectory import MotionConfig
-
-
-def _plant_config() -> MultibodyPlantConfig:
-    # Point contact with SAP: the combination that simulates a hand closing on and lifting an
-    # object faster than real time here (hydroelastic is several times slower), and the one that
-    # honours the hand's coupler constraints.
-    return MultibodyPlantConfig(
-        time_step=0.002,
-        contact_model="point",
-        discrete_contact_approximation="sap",
-        penetration_allowance=0.001,
-    )
-
-
-@dataclasses.dataclass
-class SimulationConfig:
-    # Drake's plant settings: time step, contact model, discrete contact approximation.
-    plant: MultibodyPlantConfig = dataclasses.field(default_factory=_plant_config)
-    # Coulomb friction (static = dynamic) of the hand's collision geometry.
-    hand_friction: float = 1.0
-    # Coulomb friction of the object where nothing draws its own (recording a demonstration, the
-    # scripted grasp); the trials' judge draws it per trial (evaluation.object_friction).
-    object_friction: float = 0.8
-    # Coulomb friction of the table top.
-    table_friction: float = 0.5
-    # The robot's drives cancel gravity on its own links, as the LWR's and the DLR hands'
-    # controllers do; the object always feels gravity.
-    robot_gravity_compensation: bool = True
-
-
-@dataclasses.dataclass
-class Pose:
-    # Position, metres.
-    xyz: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
-    # Roll, pitch, yaw, degrees.
-    rpy_deg: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
 
 
 @dataclasses.dataclass

@@ -10,7 +10,7 @@ import dataclasses
 import numpy as np
 from pydrake.common.schema import Rotation, Transform
 from pydrake.geometry import RoleAssign
-from pydrake.math import RigidTransform, RollPitchYaw
+from pydrake.math import RollPitchYaw
 from pydrake.multibody.parsing import (
     AddModel,
     AddWeld,
@@ -26,12 +26,35 @@ from pydrake.systems.framework import DiagramBuilder
 from pipeline.errors import UserError
 from pipeline.hand import ArmDescription, HandDescription, check_against_plant, load_arm, load_hand
 from pipeline.paths import make_parser, resolve_url
-from pipeline.scenario import Pose, Scenario
+from pipeline.poses import Pose
 
 
-def pose_to_transform(pose: Pose) -> RigidTransform:
-    """Returns the RigidTransform of a scenario Pose (xyz in m, rpy in degrees)."""
-    return RigidTransform(RollPitchYaw(np.radians(pose.rpy_deg)), np.asarray(pose.xyz, float))
+def _plant_config() -> MultibodyPlantConfig:
+    # Point contact with SAP: the combination that simulates a hand closing on and lifting an
+    # object faster than real time here (hydroelastic is several times slower), and the one that
+    # honours the hand's coupler constraints.
+    return MultibodyPlantConfig(
+        time_step=0.002,
+        contact_model="point",
+        discrete_contact_approximation="sap",
+        penetration_allowance=0.001,
+    )
+
+
+@dataclasses.dataclass
+class SimulationConfig:
+    # Drake's plant settings: time step, contact model, discrete contact approximation.
+    plant: MultibodyPlantConfig = dataclasses.field(default_factory=_plant_config)
+    # Coulomb friction (static = dynamic) of the hand's collision geometry.
+    hand_friction: float = 1.0
+    # Coulomb friction of the object where nothing draws its own (recording a demonstration, the
+    # scripted grasp); the trials' judge draws it per trial (evaluation.object_friction).
+    object_friction: float = 0.8
+    # Coulomb friction of the table top.
+    table_friction: float = 0.5
+    # The robot's drives cancel gravity on its own links, as the LWR's and the DLR hands'
+    # controllers do; the object always feels gravity.
+    robot_gravity_compensation: bool = True
 
 
 @dataclasses.dataclass
@@ -70,7 +93,7 @@ def _robot_directives(hand: HandDescription, arm: ArmDescription) -> list:
     ]
 
 
-def scenario_arm(scenario: Scenario, hand: HandDescription) -> ArmDescription:
+def scenario_arm(scenario, hand: HandDescription) -> ArmDescription:
     """The scenario's arm, or (when the scenario names none) the one the hand description names."""
     arm_id = scenario.arm or hand.arm
     if not arm_id:
@@ -90,7 +113,7 @@ def set_friction(plant, scene_graph, model, mu: float) -> None:
 
 
 def build_station(
-    scenario: Scenario,
+    scenario,
     builder: DiagramBuilder | None = None,
     objects: dict | None = None,
     plant_config: MultibodyPlantConfig | None = None,

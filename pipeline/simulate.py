@@ -23,8 +23,9 @@ from pipeline.closing import HandCloser
 from pipeline.errors import UserError
 from pipeline.hand import load_hand
 from pipeline.judge import DISTURBANCE_DIRECTIONS, EvaluationConfig, Physics, failure_mode, pose_change
-from pipeline.objects import cylinder_sdf
-from pipeline.scene import actuated_order, build_station, pose_to_transform
+from pipeline.objects.sdf import cylinder_sdf
+from pipeline.poses import pose_to_transform
+from pipeline.scene import actuated_order, build_station
 from pipeline.trajectory import JointPlan, distinct_knots, grasp_plan, spline
 
 
@@ -173,7 +174,7 @@ def execute_grasp(
     raised by the lift), splined in joint space. Raises UnreachableError when a pose has no solution.
     kwargs go to execute_plan.
     """
-    from pipeline.refine import Workcell
+    from pipeline.workcell import Workcell
 
     workcell = Workcell(scenario, object_model, X_WO)
     hand = workcell.station.hand
@@ -269,7 +270,7 @@ def execute_plan(
         t_disturb = t_end + judge.disturbance_s * len(DISTURBANCE_DIRECTIONS)
     visualizer = None
     if meshcat is not None:
-        from pipeline.visualise import add_visualizer
+        from pipeline.meshcat_server import add_visualizer
 
         visualizer = add_visualizer(builder, station.scene_graph, meshcat)
     diagram = builder.Build()
@@ -423,32 +424,3 @@ def _hand_positions(plant, station, q_act: np.ndarray) -> np.ndarray:
     for name, value in hand.joint_values(q_act).items():
         plant.GetJointByName(name, station.hand_model).set_angle(context, value)
     return plant.GetPositions(context, station.hand_model)
-
-
-def settle_object(scenario, model, X_WO: np.ndarray, duration: float = 1.0) -> np.ndarray:
-    """Returns X_WO (4, 4) of the object after `duration` s resting on the table from pose X_WO.
-
-    A plant of the table and the object alone, with the scenario's contact model and friction.
-    """
-    from pydrake.multibody.plant import AddMultibodyPlant
-    from pydrake.systems.framework import DiagramBuilder
-
-    from pipeline.paths import make_parser
-    from pipeline.scene import set_friction
-
-    builder = DiagramBuilder()
-    plant, scene_graph = AddMultibodyPlant(scenario.simulation.plant, builder)
-    parser = make_parser(plant)
-    (table,) = parser.AddModels(url="package://grasp_transfer_sdf/table.sdf")
-    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("table_top", table))
-    (instance,) = parser.AddModels(str(model.sdf_path))
-    set_friction(plant, scene_graph, table, scenario.simulation.table_friction)
-    set_friction(plant, scene_graph, instance, scenario.simulation.object_friction)
-    plant.Finalize()
-    diagram = builder.Build()
-    simulator = Simulator(diagram)
-    context = plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
-    body = plant.get_body(plant.GetBodyIndices(instance)[0])
-    plant.SetFreeBodyPose(context, body, RigidTransform(np.asarray(X_WO)))
-    simulator.AdvanceTo(duration)
-    return plant.EvalBodyPoseInWorld(context, body).GetAsMatrix4()

@@ -3,7 +3,7 @@ through a via point above the pre-grasp when the direct one is not), the demonst
 the grasp (solved at intermediate wrist poses so the hand moves along it), close until contact,
 squeeze, lift, hold.
 
-The arm's knots are inverse-kinematics solutions (pipeline.refine.Workcell), splined by
+The arm's knots are inverse-kinematics solutions (pipeline.workcell.Workcell), splined by
 shape-preserving cubics and timed so that no joint exceeds a fraction of its velocity limit between
 knots. The hand follows its knots to the end of the approach; from there its closing controller
 (pipeline.closing) closes each finger until contact stops it and then squeezes, by the ClosingPlan.

@@ -3,45 +3,9 @@
 import dataclasses
 
 import numpy as np
-from pydrake.geometry import Meshcat, MeshcatParams, MeshcatVisualizer, MeshcatVisualizerParams, Role
+from pydrake.geometry import MeshcatVisualizer, Role
 
 from pipeline.errors import UserError
-
-
-def start_meshcat(port: int | None = None) -> Meshcat:
-    """Returns a Meshcat server bound to 127.0.0.1 (never another interface), unless the environment
-    variable GRASP_TRANSFER_MESHCAT_HOST names another: the Docker image sets 0.0.0.0, the container's
-    own interfaces, since `docker run -p 7000:7000` can reach nothing bound to its loopback."""
-    import os
-
-    params = MeshcatParams(host=os.environ.get("GRASP_TRANSFER_MESHCAT_HOST", "localhost"))
-    if port is not None:
-        params.port = port
-    return Meshcat(params)
-
-
-# Frames per second of a recorded replay: video rate, where Drake's default is 64 (measured: a
-# scripted-grasp page 5.5 MB with both layers at 64 fps, 4.0 MB with the illustration alone).
-REPLAY_FPS = 30.0
-
-
-def add_visualizer(builder, scene_graph, meshcat: Meshcat, collision: bool = False):
-    """Adds the illustration visualizer (REPLAY_FPS) and, with `collision`, a hidden collision one
-    (a live session's; a standalone page would carry every convex part twice); returns the first."""
-    vis = MeshcatVisualizer.AddToBuilder(
-        builder,
-        scene_graph,
-        meshcat,
-        MeshcatVisualizerParams(role=Role.kIllustration, prefix="illustration", publish_period=1.0 / REPLAY_FPS),
-    )
-    if collision:
-        MeshcatVisualizer.AddToBuilder(
-            builder,
-            scene_graph,
-            meshcat,
-            MeshcatVisualizerParams(role=Role.kProximity, prefix="collision", visible_by_default=False),
-        )
-    return vis
 
 
 class InteractiveRecorder:
@@ -104,7 +68,7 @@ class InteractiveRecorder:
 
     def values(self):
         """Returns (X_PH Pose, preshape dict) from the sliders."""
-        from pipeline.scenario import Pose
+        from pipeline.poses import Pose
 
         m = self.meshcat
         xyz = [m.GetSliderValue(f"wrist {n} (m)") for n, *_ in self.WRIST]
@@ -116,11 +80,11 @@ class InteractiveRecorder:
         """Draws the hand where the sliders put it (its base a free body: no arm, no physics)."""
         from pydrake.math import RigidTransform
 
-        from pipeline.demonstration import _pose_matrix
+        from pipeline.poses import pose_matrix
 
         pose, joints = self.values()
         plant_context = self.plant.GetMyMutableContextFromRoot(self.context)
-        X_WH = self.X_WP @ _pose_matrix(pose)
+        X_WH = self.X_WP @ pose_matrix(pose)
         base = self.plant.GetBodyByName(self.hand.base_link, self._hand_model)
         self.plant.SetFreeBodyPose(plant_context, base, RigidTransform(X_WH))
         for name, value in self.hand.joint_values([joints[n] for n in self.hand.actuated_joints]).items():
@@ -229,7 +193,6 @@ class HandDrawer:
     no physics): each body's geometry as Meshcat objects under a path of one's choosing."""
 
     def __init__(self, hand):
-        from pydrake.geometry import Role
 
         from pipeline.kinematics import make_hand_geometry_plant
 
@@ -317,11 +280,11 @@ def inspect(
     from pydrake.geometry import Rgba
     from pydrake.math import RigidTransform
 
-    from pipeline.demonstration import _pose_matrix
     from pipeline.evaluate import run_trial_detailed
     from pipeline.features import compute_features
     from pipeline.learn import demonstration_cloud, learn
     from pipeline.plan import hand_setup
+    from pipeline.poses import pose_matrix
 
     learned = learn(demo, scenario, partial=train_partial)
     trial, detail = run_trial_detailed(
@@ -338,7 +301,7 @@ def inspect(
     draw_cloud(meshcat, f"{TRAINING}/cloud", p_d, rgba=Rgba(0.75, 0.75, 0.75, 1))
     draw_feature_frames(meshcat, f"{TRAINING}/features", features_d)
     meshcat.SetProperty(f"{TRAINING}/features", "visible", False)
-    X_WH_g, q_g = _pose_matrix(demo.point("h_g").X_WH), demo.joints("h_g", kin.hand)
+    X_WH_g, q_g = pose_matrix(demo.point("h_g").X_WH), demo.joints("h_g", kin.hand)
     drawer.draw(meshcat, f"{TRAINING}/hand", X_WH_g, q_g, Rgba(0.2, 0.3, 0.8, 0.35))
     X_WL = dict(zip(kin.hand.links, kin.links(X_WH_g[None], q_g[None])[0], strict=True))
     patch_centre = {}

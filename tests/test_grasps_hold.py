@@ -83,8 +83,8 @@ def test_same_collision_pairs_in_refinement_and_physics():
     """Whatever robot pairs the simulation collides, the refinement's collision queries check, the
     arm against its own hand included."""
     from pipeline.objects import cylinder_sdf
-    from pipeline.refine import Workcell
     from pipeline.scene import build_station
+    from pipeline.workcell import Workcell
 
     scenario = load_scenario()
     sdf = cylinder_sdf("c", 0.03, 0.1, 0.2)
@@ -123,8 +123,8 @@ def test_the_arm_is_solved_clear_of_its_hand():
 
     from pipeline.hand import load_hand
     from pipeline.objects import cylinder_sdf
-    from pipeline.refine import Workcell
-    from pipeline.scene import pose_to_transform
+    from pipeline.poses import pose_to_transform
+    from pipeline.workcell import Workcell
 
     scenario = load_scenario()
     cfg = scenario.scripted_grasp

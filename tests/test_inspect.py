@@ -15,8 +15,9 @@ pytestmark = pytest.mark.slow
 def inspected(tmp_path_factory):
     """One inspection of the rim grasp on tea cup 1 (seed 1), live and exported."""
     from pipeline.demonstration import load_demonstration
+    from pipeline.meshcat_server import start_meshcat
     from pipeline.scenario import load_scenario
-    from pipeline.visualise import inspect, start_meshcat
+    from pipeline.visualise import inspect
 
     meshcat = start_meshcat()
     result = inspect(meshcat, load_demonstration("rim-water_glass"), "tea_cup_1", load_scenario(), seed=1, top=5)
@@ -95,7 +96,7 @@ def test_weight_colours_rank_the_weights():
 
 
 def test_meshcat_listens_on_localhost_only(monkeypatch):
-    from pipeline.visualise import start_meshcat
+    from pipeline.meshcat_server import start_meshcat
 
     monkeypatch.delenv("GRASP_TRANSFER_MESHCAT_HOST", raising=False)
     url = start_meshcat().web_url()

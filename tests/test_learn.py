@@ -30,16 +30,16 @@ def test_kernel_centres_put_the_link_back_on_its_pose(learned):
     """s = v u (Eq. 10): a feature frame times its kernel centre gives the demonstrated link pose."""
     from scipy.spatial.transform import Rotation
 
-    from pipeline.demonstration import _pose_matrix
     from pipeline.features import compute_features
     from pipeline.hand import load_hand
     from pipeline.kinematics import HandKinematics, make_hand_plant
+    from pipeline.poses import pose_matrix
 
     demo = load_demonstration("power-dumpling_box")
     hand = load_hand()
     plant, model = make_hand_plant(hand)
     kin = HandKinematics(plant, model, hand)
-    X_WL = kin.links(_pose_matrix(demo.point("h_g").X_WH)[None], demo.joints("h_g", hand)[None])[0]
+    X_WL = kin.links(pose_matrix(demo.point("h_g").X_WH)[None], demo.joints("h_g", hand)[None])[0]
     scenario = load_scenario()
     from pipeline.demonstration import place_frames
     from pipeline.objects import load_object, object_cloud
@@ -47,7 +47,7 @@ def test_kernel_centres_put_the_link_back_on_its_pose(learned):
     obj = load_object(demo.object.id)
     _, X_WO = place_frames(demo, obj)
     if demo.point("h_g").X_WO is not None:  # where the object really was at contact
-        X_WO = _pose_matrix(demo.point("h_g").X_WO)
+        X_WO = pose_matrix(demo.point("h_g").X_WO)
     p, n = object_cloud(obj, X_WO, np.random.default_rng(scenario.seed), spacing=scenario.learning.cloud_spacing)
     F = compute_features(p, n, scenario.learning.features)
     m = learned.contact_models["thumb_distal"]
@@ -140,7 +140,8 @@ def test_learn_bad_input_is_one_line_exit_2(tmp_path, edit, needle):
 
 @pytest.mark.slow
 def test_interactive_recorder_follows_the_sliders_and_saves(tmp_path):
-    from pipeline.visualise import InteractiveRecorder, start_meshcat
+    from pipeline.meshcat_server import start_meshcat
+    from pipeline.visualise import InteractiveRecorder
 
     demo = load_demonstration("pinch_support-tablet_tube")
     meshcat = start_meshcat()

@@ -17,8 +17,8 @@ from pipeline.objects import (
     parts_signed_distance,
     ycb_urls,
 )
+from pipeline.objects.resting import settle_object
 from pipeline.scenario import load_scenario
-from pipeline.simulate import settle_object
 
 PAPER_IDS = (
     "mug_1 mug_2 mug_3 water_glass tea_cup_1 tea_cup_2 coke_bottle tablet_tube toothpaste_tube dumpling_box "
@@ -89,7 +89,7 @@ def test_mug_cloud_reaches_inside_and_through_the_handle(rng):
 def _settles(model, pose_index=0):
     X = model.rest_poses[pose_index].copy()
     X[:3, 3] += [0.1, 0.0, 0.0005]
-    Y = settle_object(load_scenario(), model, X, duration=1.0)
+    Y = settle_object(load_scenario().simulation, model, X, duration=1.0)
     moved = np.linalg.norm(Y[:3, 3] - X[:3, 3])
     angle = np.degrees(np.arccos(np.clip((np.trace(X[:3, :3].T @ Y[:3, :3]) - 1) / 2, -1, 1)))
     return moved, angle

@@ -4,10 +4,11 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from pipeline.demonstration import _pose_matrix, load_demonstration
+from pipeline.demonstration import load_demonstration
 from pipeline.learn import learn
 from pipeline.objects import load_object, object_cloud
 from pipeline.plan import plan
+from pipeline.poses import pose_matrix
 from pipeline.scenario import load_scenario
 
 SMALL = "{planning: {optimise: {candidates: 60, initial_samples: 600, steps: 40}, query: {n_kernels: 2000}}}"
@@ -19,7 +20,7 @@ def _on_its_own_object(demo_name: str):
     demo = load_demonstration(demo_name)
     learned = learn(demo, scenario)
     obj = load_object(demo.object.id)
-    X_WO = _pose_matrix(demo.point("h_g").X_WO)
+    X_WO = pose_matrix(demo.point("h_g").X_WO)
     p, n = object_cloud(obj, X_WO, np.random.default_rng(0), spacing=scenario.planning.cloud_spacing)
     return scenario, demo, learned, p, n
 
@@ -49,7 +50,7 @@ def test_query_density_scores_the_demonstrated_link_pose_high(pinch):
     hand = load_hand()
     plant, model = make_hand_plant(hand)
     X = HandKinematics(plant, model, hand).links(
-        _pose_matrix(demo.point("h_g").X_WH)[None], demo.joints("h_g", hand)[None]
+        pose_matrix(demo.point("h_g").X_WH)[None], demo.joints("h_g", hand)[None]
     )[0]
     checked = 0
     for name, Q in query.items():

@@ -11,10 +11,11 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from pipeline.demonstration import _pose_matrix, load_demonstration
+from pipeline.demonstration import load_demonstration
 from pipeline.learn import learn
 from pipeline.objects import load_object, object_cloud
 from pipeline.plan import hand_setup, object_pose, plan
+from pipeline.poses import pose_matrix
 from pipeline.scenario import load_scenario
 
 SEEDS = (1, 2)
@@ -72,8 +73,8 @@ def test_self_transfer_lands_on_the_demonstration(demo_name, symmetry, tol_m):
     10 degrees of the demonstrated wrist pose, up to the object's symmetry (the glass and the bottle
     are surfaces of revolution)."""
     demo = load_demonstration(demo_name)
-    X_WO = _pose_matrix(demo.point("h_g").X_WO)
-    X_d = _pose_matrix(demo.point("h_g").X_WH)
+    X_WO = pose_matrix(demo.point("h_g").X_WO)
+    X_d = pose_matrix(demo.point("h_g").X_WH)
     assert symmetry == "turns"
     symmetries = _turns(X_WO)
     for seed in SEEDS:
@@ -87,10 +88,10 @@ def _rim_links(demo_name: str, within: float = 0.004, below_rim: float = 0.002) 
     """The links whose demonstrated contact reaches the object's rim (its top, to within below_rim)."""
     demo = load_demonstration(demo_name)
     kin, _ = hand_setup(demo.hand)
-    X_WO = _pose_matrix(demo.point("h_g").X_WO)
+    X_WO = pose_matrix(demo.point("h_g").X_WO)
     p, _ = object_cloud(load_object(demo.object.id), X_WO, np.random.default_rng(0), spacing=0.0015)
     top = ((p - X_WO[:3, 3]) @ X_WO[:3, :3])[:, 2].max()
-    X_WL = kin.links(_pose_matrix(demo.point("h_g").X_WH)[None], demo.joints("h_g", kin.hand)[None])[0]
+    X_WL = kin.links(pose_matrix(demo.point("h_g").X_WH)[None], demo.joints("h_g", kin.hand)[None])[0]
     near = _link_contacts(kin.hand.links, X_WL, p, within)
     height = {name: ((pts - X_WO[:3, 3]) @ X_WO[:3, :3])[:, 2].max() for name, pts in near.items()}
     return {name for name, z in height.items() if z > top - below_rim}
@@ -138,7 +139,7 @@ def test_handle_grasp_puts_a_finger_through_another_mugs_handle():
     from pipeline.objects import catalog
 
     dims = next(s for s in catalog().objects if s.id == "mug_2").dims
-    # The opening in the object's x-z plane (pipeline.objects._cup, _handle kind 2): from the wall's
+    # The opening in the object's x-z plane (pipeline.objects.shapes._cup, _handle kind 2): from the wall's
     # outer face to the outer bar, between the top and bottom bars.
     z_mid = 0.53 * dims["height"]
     x_lo = dims["r_top"]
