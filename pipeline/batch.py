@@ -14,13 +14,27 @@ replaces the old one. An object that raises, or whose worker dies twice, becomes
 """
 
 import glob
+import hashlib
+import importlib
+import json
 import os
+import resource
+import socket
+import tempfile
 import time
 import uuid
 import zlib
 from pathlib import Path
 
+from pydrake.common.yaml import yaml_dump_typed
+
+from pipeline.demonstration import load_demonstration
 from pipeline.errors import UserError
+from pipeline.evaluate import run_trial
+from pipeline.files import write_text_atomically
+from pipeline.learn import learn
+from pipeline.random_objects import write_random_objects
+from pipeline.scenario import load_scenario
 
 # Files a batch takes from a folder: the mesh and model formats load_object reads.
 OBJECT_SUFFIXES = (".obj", ".stl", ".ply", ".off", ".glb", ".gltf", ".sdf")
@@ -67,8 +81,6 @@ DEFINITION_KEYS = ("demo", "hand", "partial", "scenario_sha256")
 
 def _require(module: str):
     """Imports an optional dependency of batches, or says how to install it (UserError)."""
-    import importlib
-
     try:
         return importlib.import_module(module)
     except ImportError:
@@ -177,15 +189,9 @@ def _one_line(e: BaseException) -> str:
 def run_object(scenario_yaml: str, learned, demo, object_id: str, seed: int, partial: bool) -> dict:
     """One object's transfer trial (the body of a Ray task): a result row. An exception of the
     pipeline is caught into the row's `error`; only the death of the process escapes."""
-    import resource
-    import socket
-
     t0 = time.perf_counter()
     row = {"object": object_id, "demo": demo.name, "hand": learned.hand_id, "seed": seed, "partial": partial}
     try:
-        from pipeline.evaluate import run_trial
-        from pipeline.scenario import load_scenario
-
         scenario = load_scenario(text=scenario_yaml)
         t = run_trial(scenario, learned, demo, object_id, seed, "transfer", partial=partial)
         row.update(
@@ -285,8 +291,6 @@ def start_ray(address: str | None, workers: int | None):
 
 def file_sha256(path: str) -> str | None:
     """The SHA-256 of an object file's content (None for a bundled id or a URL)."""
-    import hashlib
-
     p = Path(path)
     return hashlib.sha256(p.read_bytes()).hexdigest() if p.is_file() else None
 
@@ -312,10 +316,6 @@ def plan_batch(objects: list[str], store: ResultStore, retry_errors: bool) -> tu
 def check_definition(out: Path, definition: dict) -> None:
     """Writes OUT/batch.json (the batch's definition) on a first run; on a rerun, raises UserError
     (one line) when this run's definition differs from the one OUT holds."""
-    import json
-
-    from pipeline.files import write_text_atomically
-
     path = Path(out) / "batch.json"
     if path.is_file():
         held = json.loads(path.read_text())
@@ -352,15 +352,8 @@ def run_batch(
     trials begins (learning, starting Ray). max_in_flight: tasks submitted at once (default: 2 per CPU), so that a
     dataset of thousands never floods the scheduler.
     """
-    import hashlib
-
-    from pydrake.common.yaml import yaml_dump_typed
-
     t_start = time.perf_counter()
     say = stage or (lambda line: None)
-
-    from pipeline.demonstration import load_demonstration
-    from pipeline.learn import learn
 
     scenario_yaml = yaml_dump_typed(scenario)
     check_definition(
@@ -453,10 +446,6 @@ def benchmark(scenario, demo_name: str, count: int = 24, workers=(1, 2), seed: i
     `count` random objects (pipeline.random_objects, `seed`), a fresh results folder and a cold
     object cache per run (so that no run reuses another's decompositions). Returns
     [{workers, objects, seconds, objects_per_min, succeeded, errors, peak_rss_mb_per_worker}, ...]."""
-    import tempfile
-
-    from pipeline.random_objects import write_random_objects
-
     root = Path(folder or tempfile.mkdtemp(prefix="grasp-transfer-bench-batch-"))
     objects = [str(p.resolve()) for p in write_random_objects(root / "objects", count, seed)]
     cache = os.environ.get("GRASP_TRANSFER_CACHE")

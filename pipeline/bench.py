@@ -10,7 +10,17 @@ evaluation uses them.
 import time
 
 import numpy as np
+from pydrake.math import RigidTransform
 from scipy.spatial.transform import Rotation
+
+from pipeline.demonstration import load_demonstration
+from pipeline.features import compute_features
+from pipeline.kinematics import make_hand_plant
+from pipeline.learn import learn
+from pipeline.objects import load_object, object_cloud
+from pipeline.optimise import _perturb, anneal, cluster, initialise, optimise
+from pipeline.plan import make_problem, object_pose
+from pipeline.query_density import build_query_densities
 
 REFERENCE_DEMO = "rim-water_glass"
 REFERENCE_OBJECT = "tea_cup_1"
@@ -19,11 +29,6 @@ REFERENCE_OBJECT = "tea_cup_1"
 def _naive_seconds_per_candidate_step(problem, learned, X_WH, q, steps: int) -> float:
     """Seconds per candidate-step of annealing written as a plain loop: one candidate at a time,
     link poses from Drake's CalcRelativeTransform, one density evaluation per link."""
-    from pydrake.math import RigidTransform
-
-    from pipeline.kinematics import make_hand_plant
-    from pipeline.optimise import _perturb
-
     hand = problem.kin.hand
     plant, model = make_hand_plant(hand)
     context = plant.CreateDefaultContext()
@@ -62,14 +67,6 @@ def _naive_seconds_per_candidate_step(problem, learned, X_WH, q, steps: int) -> 
 
 def run_benchmark(scenario, repeats: int = 3, naive_candidates: int = 10, naive_steps: int = 20) -> dict:
     """Returns the benchmark's figures (see the module docstring) as a dict."""
-    from pipeline.demonstration import load_demonstration
-    from pipeline.features import compute_features
-    from pipeline.learn import learn
-    from pipeline.objects import load_object, object_cloud
-    from pipeline.optimise import anneal, cluster, initialise, optimise
-    from pipeline.plan import make_problem, object_pose
-    from pipeline.query_density import build_query_densities
-
     learned = learn(load_demonstration(REFERENCE_DEMO), scenario)
     obj = load_object(REFERENCE_OBJECT)
     cfg = scenario.planning

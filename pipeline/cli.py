@@ -13,8 +13,35 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
+import yaml
+
+from pipeline.batch import benchmark, find_objects, read_results, run_batch
+from pipeline.bench import run_benchmark
+from pipeline.demonstration import (
+    available_demos,
+    demo_dir,
+    demo_path,
+    execute_demonstration,
+    load_demonstration,
+    record,
+    save_demonstration,
+)
 from pipeline.errors import UserError
-from pipeline.files import check_writable
+from pipeline.evaluate import METHODS, PROTOCOLS, check_objects, run_trials, summary, tables
+from pipeline.files import check_writable, write_text_atomically
+from pipeline.hand import available, load_hand
+from pipeline.kinematics import benchmark_fk
+from pipeline.learn import learn, load, save
+from pipeline.meshcat_server import start_meshcat
+from pipeline.objects import bundled_ids, describe, load_object, object_cloud, ycb_urls
+from pipeline.plan import object_pose, plan, to_json
+from pipeline.progress import ProgressBar, bar
+from pipeline.random_objects import write_random_objects
+from pipeline.scenario import load_scenario
+from pipeline.sensing import load_cloud, observe
+from pipeline.simulate import run_scripted_grasp
+from pipeline.visualise import InteractiveRecorder, inspect, serve_inspection
 
 
 class _Parser(argparse.ArgumentParser):
@@ -73,8 +100,6 @@ def _resolve_json(args) -> None:
 
 def _emit_json(args, doc) -> bool:
     """Writes doc where --json says; True when that was standard output (print nothing else then)."""
-    from pipeline.files import write_text_atomically
-
     if not args.json:
         return False
     text = json.dumps(doc, indent=2) + "\n"
@@ -112,13 +137,9 @@ def _add_scenario_args(p: argparse.ArgumentParser) -> None:
 
 def _scenario(args):
     """The scenario of --scenario and --scenario-text; --hand, where a command has it, picks the hand."""
-    from pipeline.scenario import load_scenario
-
     scenario = load_scenario(args.scenario, args.scenario_text)
     hand = getattr(args, "hand", None)
     if hand:
-        from pipeline.hand import available, load_hand
-
         if hand.endswith((".yaml", ".yml")) or "/" in hand or "://" in hand:
             raise UserError(
                 f"--hand takes an installed hand's id ({', '.join(available('hands'))}), not a file: a new hand's "
@@ -128,7 +149,6 @@ def _scenario(args):
         scenario.hand = hand
     elif str(getattr(args, "demo", None) or "").endswith((".yaml", ".yml")):
         # A demonstration file names its hand: without --hand, that hand is the one used.
-        from pipeline.demonstration import load_demonstration
 
         scenario.hand = load_demonstration(args.demo).hand
     if getattr(args, "verify", None) is not None:
@@ -148,10 +168,6 @@ def _add_verify_arg(p: argparse.ArgumentParser) -> None:
 
 
 def cmd_demos(args) -> int:
-    import yaml
-
-    from pipeline.demonstration import available_demos, demo_dir, load_demonstration
-    from pipeline.hand import available, load_hand
 
     if args.hand:
         load_hand(args.hand)
@@ -182,7 +198,6 @@ def cmd_demos(args) -> int:
 
 
 def cmd_hands(args) -> int:
-    from pipeline.hand import available, load_hand
 
     rows = []
     for hand_id in available("hands"):
@@ -209,7 +224,6 @@ def cmd_hands(args) -> int:
 
 
 def cmd_objects(args) -> int:
-    from pipeline.objects import bundled_ids, describe, ycb_urls
 
     rows = [describe(i) for i in bundled_ids()]
     for url in ycb_urls():
@@ -231,7 +245,6 @@ def cmd_objects(args) -> int:
 
 
 def cmd_object(args) -> int:
-    from pipeline.objects import load_object
 
     scenario = _scenario(args)
     t0 = time.perf_counter()
@@ -261,8 +274,6 @@ def cmd_object(args) -> int:
 
 
 def cmd_learn(args) -> int:
-    from pipeline.demonstration import load_demonstration
-    from pipeline.learn import learn, save
 
     scenario = _scenario(args)
     check_writable(Path(args.out), "--out", folder=True)
@@ -281,7 +292,6 @@ def cmd_learn(args) -> int:
 
 
 def cmd_record(args) -> int:
-    from pipeline.demonstration import demo_path, execute_demonstration, load_demonstration, record, save_demonstration
 
     scenario = _scenario(args)
     demo = load_demonstration(args.demo, scenario.hand)
@@ -295,9 +305,6 @@ def cmd_record(args) -> int:
         out = Path(args.out) if args.out else Path(f"{demo.name}.yaml")
     check_writable(out, "--out")
     if args.interactive:
-        from pipeline.meshcat_server import start_meshcat
-        from pipeline.visualise import InteractiveRecorder
-
         InteractiveRecorder(demo, scenario, start_meshcat(args.port), out).run()
         return 0
     recorded, execution = record(demo, scenario)
@@ -319,13 +326,6 @@ def cmd_record(args) -> int:
 
 
 def cmd_plan(args) -> int:
-    import numpy as np
-
-    from pipeline.files import write_text_atomically
-    from pipeline.hand import load_hand
-    from pipeline.learn import learn, load
-    from pipeline.objects import load_object, object_cloud
-    from pipeline.plan import object_pose, plan, to_json
 
     scenario = _scenario(args)
     check_writable(Path(args.out), "--out")
@@ -339,8 +339,6 @@ def cmd_plan(args) -> int:
     rng = np.random.default_rng(seed)
     # The object (or the cloud) is checked before the model is learned, so bad input fails fast.
     if args.cloud:
-        from pipeline.sensing import load_cloud
-
         p, n = load_cloud(args.cloud)
         X_WO = np.eye(4)
     else:
@@ -349,19 +347,14 @@ def cmd_plan(args) -> int:
     if args.model:
         learned = load(Path(args.model))
     else:
-        from pipeline.demonstration import load_demonstration
-
         learned = learn(load_demonstration(args.demo, scenario.hand), scenario, partial=args.train_partial)
     hand = load_hand(learned.hand_id)
     if args.cloud:
         pass
     elif args.partial:
-        from pipeline.sensing import observe
-
         p, n, _ = observe(obj, X_WO, rng)
     else:
         p, n = object_cloud(obj, X_WO, rng, spacing=scenario.planning.cloud_spacing)
-    from pipeline.progress import bar
 
     result = plan(learned, p, n, scenario, rng, progress=bar(args.quiet))
     meta = {
@@ -390,7 +383,6 @@ def cmd_plan(args) -> int:
 
 
 def cmd_bench(args) -> int:
-    from pipeline.bench import run_benchmark
 
     scenario = _scenario(args)
     r = run_benchmark(scenario, repeats=args.repeats)
@@ -410,8 +402,6 @@ def cmd_bench(args) -> int:
 
 
 def cmd_bench_fk(args) -> int:
-    from pipeline.hand import load_hand
-    from pipeline.kinematics import benchmark_fk
 
     hand = load_hand(_scenario(args).hand)
     r = benchmark_fk(hand, n=args.n, n_drake=args.n_drake, repeats=args.repeats)
@@ -424,12 +414,6 @@ def cmd_bench_fk(args) -> int:
 
 
 def cmd_scripted(args) -> int:
-    import numpy as np
-
-    from pipeline.files import write_text_atomically
-    from pipeline.hand import load_hand
-    from pipeline.meshcat_server import start_meshcat
-    from pipeline.simulate import run_scripted_grasp
 
     scenario = _scenario(args)
     check_writable(Path(args.out), "--out", folder=True)
@@ -519,13 +503,10 @@ def _print_progress(quiet: bool):
 def _write_trials(path: Path, trials, complete: bool = True) -> None:
     """The trials and their summaries as JSON; `complete` False while the run is still going (the
     file is rewritten whole, atomically, after each trial, so an interrupted run keeps what it did)."""
-    from pipeline.files import write_text_atomically
-
     write_text_atomically(path, json.dumps(_trials_doc(trials, complete), indent=1) + "\n")
 
 
 def _trials_doc(trials, complete: bool = True) -> dict:
-    from pipeline.evaluate import summary
 
     doc = {"complete": complete, "trials": [t.as_dict() for t in trials], "summary": summary(trials)}
     for m in {t.method for t in trials}:
@@ -534,11 +515,6 @@ def _trials_doc(trials, complete: bool = True) -> dict:
 
 
 def cmd_inspect(args) -> int:
-    from pipeline.demonstration import load_demonstration
-    from pipeline.evaluate import check_objects
-    from pipeline.files import write_text_atomically
-    from pipeline.meshcat_server import start_meshcat
-    from pipeline.visualise import inspect, serve_inspection
 
     scenario = _scenario(args)
     if args.html:
@@ -550,7 +526,6 @@ def cmd_inspect(args) -> int:
     if not args.quiet and not args.html:
         print(f"Meshcat at {meshcat.web_url()} (the scene fills in as each stage finishes)", flush=True)
     seed = scenario.seed if args.seed is None else args.seed
-    from pipeline.progress import bar
 
     result = inspect(
         meshcat, demo, args.object, scenario, seed=seed, partial=args.partial, train_partial=args.train_partial,
@@ -575,8 +550,6 @@ def cmd_inspect(args) -> int:
 
 
 def cmd_demo(args) -> int:
-    from pipeline.evaluate import run_trials, tables
-    from pipeline.hand import load_hand
 
     scenario = _scenario(args)
     check_writable(Path(args.out), "--out", folder=True)
@@ -609,8 +582,6 @@ def cmd_demo(args) -> int:
 
 
 def cmd_evaluate(args) -> int:
-    from pipeline.evaluate import METHODS, PROTOCOLS, run_trials, tables
-    from pipeline.hand import load_hand
 
     scenario = _scenario(args)
     load_hand(scenario.hand)
@@ -670,9 +641,6 @@ def cmd_evaluate(args) -> int:
 
 
 def cmd_batch(args) -> int:
-    from pipeline.batch import find_objects, read_results, run_batch
-    from pipeline.demonstration import load_demonstration
-    from pipeline.hand import load_hand
 
     scenario = _scenario(args)
     check_writable(Path(args.out), "--out", folder=True)
@@ -682,7 +650,6 @@ def cmd_batch(args) -> int:
     objects = find_objects(args.objects)
     load_demonstration(args.demo, scenario.hand)  # a bad demonstration fails here, before Ray starts
     logging.getLogger("drake").setLevel(logging.WARNING)
-    from pipeline.progress import ProgressBar
 
     bar = None if args.quiet else ProgressBar()
 
@@ -715,7 +682,6 @@ def cmd_batch(args) -> int:
 
 
 def cmd_bench_batch(args) -> int:
-    from pipeline.batch import benchmark
 
     scenario = _scenario(args)
     logging.getLogger("drake").setLevel(logging.WARNING)
@@ -736,7 +702,6 @@ def cmd_bench_batch(args) -> int:
 
 
 def cmd_random_objects(args) -> int:
-    from pipeline.random_objects import write_random_objects
 
     check_writable(Path(args.out), "--out", folder=True)
     paths = write_random_objects(Path(args.out), args.count, args.seed)
@@ -747,13 +712,10 @@ def cmd_random_objects(args) -> int:
 
 def load_demo_object(demo_name: str, hand_id: str = "dlr_hit_2") -> str:
     """The demonstration's own object (the training split)."""
-    from pipeline.demonstration import load_demonstration
-
     return load_demonstration(demo_name, hand_id).object.id
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from pipeline.evaluate import PROTOCOLS
 
     parser = _Parser(
         prog="grasp-transfer",

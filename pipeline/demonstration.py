@@ -18,9 +18,15 @@ import yaml
 from pydrake.common.yaml import yaml_load_typed
 
 from pipeline.errors import UserError
+from pipeline.files import write_text_atomically
+from pipeline.hand import load_hand
+from pipeline.judge import pose_change
+from pipeline.objects import load_object
 from pipeline.paths import models_dir
 from pipeline.placement import place_on_table
 from pipeline.poses import Pose, pose_dict, pose_matrix
+from pipeline.simulate import GraspMotion, UnreachableError, execute_grasp
+from pipeline.workcell import Workcell
 
 GRASP_TYPES = ("rim", "pinch", "pinch_support", "power", "handle", "top")
 
@@ -161,7 +167,6 @@ def load_demonstration(name_or_path: str, hand_id: str | None = None) -> Demonst
 
 def save_demonstration(demo: Demonstration, path: Path) -> None:
     """Writes a demonstration as YAML (through a temporary file)."""
-    from pipeline.files import write_text_atomically
 
     def pose(p: Pose) -> dict:
         return {"xyz": [float(v) for v in p.xyz], "rpy_deg": [float(v) for v in p.rpy_deg]}
@@ -224,11 +229,6 @@ def record(demo: Demonstration, scenario, meshcat=None):
     holds. Raises UserError when the hand touches nothing or the object moved more than
     MAX_RECORDED_MOTION before h_g.
     """
-    from pipeline.hand import load_hand
-    from pipeline.judge import pose_change
-    from pipeline.objects import load_object
-    from pipeline.simulate import GraspMotion, UnreachableError, execute_grasp
-
     hand = load_hand(demo.hand)
     model = load_object(demo.object.id)
     X_WP, X_WO = place_frames(demo, model)
@@ -306,8 +306,6 @@ MAX_PRESHAPE_PENETRATION = 0.001
 def _check_preshape_clear(demo, scenario, model, X_WO, X_WH, q_open) -> None:
     """Raises UserError when the hand in its pre-shape at the grasp wrist pose lies in the object or the
     table by more than MAX_PRESHAPE_PENETRATION."""
-    from pipeline.workcell import Workcell
-
     workcell = Workcell(scenario, str(model.sdf_path), X_WO)
     q_arm = workcell.solve_ik(X_WH, q_open, np.asarray(workcell.station.arm.home, float), None, restarts=6)
     if q_arm is None:
@@ -326,10 +324,6 @@ def execute_demonstration(demo: Demonstration, scenario, meshcat=None, **kwargs)
 
     Returns the Execution; its result says whether the object ended at least 0.20 m up.
     """
-    from pipeline.hand import load_hand
-    from pipeline.objects import load_object
-    from pipeline.simulate import GraspMotion, execute_grasp
-
     hand = load_hand(demo.hand)
     model = load_object(demo.object.id)
     _, X_WO = place_frames(demo, model)

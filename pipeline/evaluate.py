@@ -19,8 +19,22 @@ import time
 from pathlib import Path
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
+from pipeline.demonstration import load_demonstration, place_frames
 from pipeline.errors import UserError
+from pipeline.files import write_text_atomically
+from pipeline.judge import draw_physics
+from pipeline.learn import learn
+from pipeline.meshcat_server import start_meshcat
+from pipeline.objects import UserMeshConfig, load_object, object_cloud
+from pipeline.plan import hand_setup, object_pose, plan
+from pipeline.poses import pose_matrix
+from pipeline.refine import refine
+from pipeline.sensing import observe
+from pipeline.simulate import execute_plan
+from pipeline.verify import Verifier
+from pipeline.workcell import Workcell, cloud_obstacle_sdf
 
 METHODS = ("transfer", "baseline")
 # The rows of Table I: the demonstration's object in its demonstrated resting pose, the same object
@@ -174,8 +188,6 @@ def rest_poses_of(model, demo, split: str) -> list[int] | None:
 def _pose_noise(rng: np.random.Generator, mm: float, deg: float, centre: np.ndarray) -> np.ndarray:
     """A random rigid offset (4, 4) about `centre`: a translation of mm millimetres and a turn of deg
     degrees, each in a random direction."""
-    from scipy.spatial.transform import Rotation
-
     X = np.eye(4)
     if deg > 0:
         axis = rng.normal(size=3)
@@ -224,15 +236,6 @@ def run_trial_detailed(
     it), "points", "normals" (the cloud the planner saw; None for the baseline), "plan" (PlanResult or
     None), "refined" (Refined), "execution_s" (the simulated plan's length, 0 when nothing was
     executed), "physics" (the judge's draw)}."""
-    from pipeline.demonstration import place_frames
-    from pipeline.judge import draw_physics
-    from pipeline.objects import load_object, object_cloud
-    from pipeline.plan import hand_setup, object_pose, plan
-    from pipeline.poses import pose_matrix
-    from pipeline.refine import refine
-    from pipeline.simulate import execute_plan
-    from pipeline.workcell import Workcell
-
     model = load_object(object_id, **scenario.user_mesh.options())
     if split is None:
         split = "training" if model.id == demo.object.id else "novel"
@@ -253,8 +256,6 @@ def run_trial_detailed(
     X_seen = _pose_noise(rng, *pose_noise, _bbox_centre(model, X_WO)) @ X_WO
     if method == "transfer":
         if partial:
-            from pipeline.sensing import observe
-
             p, n, _ = observe(model, X_seen, rng)
         else:
             p, n = object_cloud(model, X_seen, rng, spacing=cfg.cloud_spacing)
@@ -273,8 +274,6 @@ def run_trial_detailed(
         raise UserError(f"method must be one of {', '.join(METHODS)}, not {method!r}")
     plan_s = time.perf_counter() - t0
     if partial and method == "transfer":
-        from pipeline.workcell import cloud_obstacle_sdf
-
         workcell = Workcell(scenario, cloud_obstacle_sdf(p), None)
     else:
         workcell = Workcell(scenario, str(model.sdf_path), X_seen)
@@ -285,7 +284,6 @@ def run_trial_detailed(
         # Simulate the feasible candidates, best first, on the object as perceived; execute the first
         # that holds there (or, when none of verify.candidates does, the best-ranked feasible one).
         # Each next feasible candidate is refined only when the one before it failed.
-        from pipeline.verify import Verifier
 
         t0 = time.perf_counter()
         first, current, tried = refined, refined, 0
@@ -359,8 +357,6 @@ def check_objects(object_ids, user_mesh=None) -> dict:
     """Loads (and so checks) every object before the first trial, user meshes as `user_mesh`
     (pipeline.objects.UserMeshConfig) says; returns {id: ObjectModel}. A bad one raises UserError
     at once, not an hour in."""
-    from pipeline.objects import UserMeshConfig, load_object
-
     options = (user_mesh or UserMeshConfig()).options()
     return {o: load_object(o, **options) for o in object_ids}
 
@@ -390,10 +386,6 @@ def run_trials(
     the demonstration's object too. other_poses: the demonstration's object is also tried in its
     other resting poses, a row of its own ("training, other poses").
     """
-    from pipeline.demonstration import load_demonstration
-    from pipeline.files import write_text_atomically
-    from pipeline.learn import learn
-
     pairs = [(p[0], p[1], p[2] if len(p) > 2 else scenario.hand) for p in pairs]
     scenarios = {h: dataclasses.replace(scenario, hand=h) for _, _, h in pairs}
     demos = {(h, name): load_demonstration(name, h) for name, _, h in pairs}
@@ -417,8 +409,6 @@ def run_trials(
     trials = []
     meshcat = None
     if out is not None:
-        from pipeline.meshcat_server import start_meshcat
-
         meshcat = start_meshcat()
     several_hands = len(scenarios) > 1
     for k, (h, d, o, sp, s, m) in enumerate(jobs):

@@ -6,6 +6,8 @@ import shutil
 import tempfile
 from pathlib import Path
 
+from pipeline.errors import UserError
+
 
 def _umask() -> int:
     mask = os.umask(0)
@@ -16,8 +18,6 @@ def _umask() -> int:
 def check_writable(path: Path, what: str = "output", folder: bool = False) -> Path:
     """Raises UserError (one line) unless a file (folder: a folder) can be written at `path`: checked
     before the work that produces it starts, so that a finished run is never lost to its output path."""
-    from pipeline.errors import UserError
-
     path = Path(path)
     if path.is_dir() and not folder:
         raise UserError(f"{what} {path} is a folder; give a file name")

@@ -20,7 +20,7 @@ import dataclasses
 
 import numpy as np
 from scipy.optimize import linprog
-from scipy.spatial import cKDTree
+from scipy.spatial import ConvexHull, cKDTree
 
 DIRECTIONS = np.array([[1.0, 0, 0], [-1.0, 0, 0], [0, 1.0, 0], [0, -1.0, 0], [0, 0, 1.0], [0, 0, -1.0]])
 
@@ -78,8 +78,6 @@ class Holdability:
 
 def perceived_mass(p_WO: np.ndarray, density: float) -> float:
     """The object's nominal mass (kg): the volume of its cloud's convex hull times `density`."""
-    from scipy.spatial import ConvexHull
-
     try:
         return float(ConvexHull(p_WO).volume * density)
     except Exception:  # a flat or degenerate cloud

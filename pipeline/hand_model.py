@@ -11,6 +11,7 @@ import dataclasses
 
 import numpy as np
 
+from pipeline import _compiled
 from pipeline.density import JointDensity
 
 
@@ -65,8 +66,6 @@ class HandConfigurationModel:
         within 8 bandwidths of the closest point on the line count (the others add less than
         exp(-32) of it): the same values as the generic JointDensity, in O(n) instead of O(n K D).
         """
-        from pipeline import _compiled
-
         d = self.density_
         log_norm = -0.5 * len(d.sigma_) * np.log(2 * np.pi) - np.sum(np.log(d.sigma_))
         return _compiled.line_density(

@@ -10,9 +10,16 @@ import dataclasses
 import time
 
 import numpy as np
+from pydrake.math import RigidTransform
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant, MultibodyPlantConfig
+from pydrake.multibody.tree import RevoluteJoint, WeldJoint
+from pydrake.systems.framework import DiagramBuilder
+from scipy.spatial.transform import Rotation
 
+from pipeline import _compiled
 from pipeline.errors import UserError
-from pipeline.hand import HandDescription
+from pipeline.hand import HandDescription, check_against_plant
+from pipeline.paths import make_parser
 
 
 def _as_matrix(X) -> np.ndarray:
@@ -48,7 +55,6 @@ class HandKinematics:
     """
 
     def __init__(self, plant, model, hand: HandDescription):
-        from pydrake.multibody.tree import RevoluteJoint, WeldJoint
 
         self.hand = hand
         act = list(hand.actuated_joints)
@@ -140,7 +146,6 @@ class HandKinematics:
         # X_PC(q) = X_PF R(q) X_MC with R = I + sin(q) K + (1 - cos(q)) K^2 (Rodrigues), so each
         # joint's transform is a fixed combination A0 + sin A1 + (1 - cos) A2: one product a step,
         # in a compiled loop over configurations (pipeline._compiled).
-        from pipeline import _compiled
 
         full = np.ascontiguousarray(self.full_joints(q))
         return _compiled.forward_batch(np.ascontiguousarray(X_WH), full, *self.tables)
@@ -163,11 +168,6 @@ class HandKinematics:
 
 def make_hand_plant(hand: HandDescription):
     """Returns (plant, model) of the hand alone, its base a free body; finalised, continuous time."""
-    from pydrake.multibody.plant import MultibodyPlant
-
-    from pipeline.hand import check_against_plant
-    from pipeline.paths import make_parser
-
     plant = MultibodyPlant(0.0)
     (model,) = make_parser(plant).AddModels(url=hand.model_url)
     check_against_plant(hand, plant, model)
@@ -177,12 +177,6 @@ def make_hand_plant(hand: HandDescription):
 
 def make_hand_geometry_plant(hand: HandDescription):
     """Returns (plant, scene_graph, model) of the hand alone with its collision geometry; finalised."""
-    from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
-    from pydrake.systems.framework import DiagramBuilder
-
-    from pipeline.hand import check_against_plant
-    from pipeline.paths import make_parser
-
     plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(time_step=0.0), DiagramBuilder())
     (model,) = make_parser(plant).AddModels(url=hand.model_url)
     check_against_plant(hand, plant, model)
@@ -195,8 +189,6 @@ def drake_link_poses(plant, model, hand: HandDescription, body_names, X_WH: np.n
 
     The reference that HandKinematics is tested and benchmarked against: a plain loop over Drake.
     """
-    from pydrake.math import RigidTransform
-
     context = plant.CreateDefaultContext()
     base = plant.GetBodyByName(hand.base_link, model)
     names = [*hand.actuated_joints, *(c.joint for c in hand.coupled_joints)]
@@ -215,8 +207,6 @@ def drake_link_poses(plant, model, hand: HandDescription, body_names, X_WH: np.n
 
 def random_configurations(kin: HandKinematics, n: int, rng: np.random.Generator):
     """Returns (X_WH (n, 4, 4), q (n, n_actuated)): random wrist poses near the origin, joints within limits."""
-    from scipy.spatial.transform import Rotation
-
     X_WH = np.tile(np.eye(4), (n, 1, 1))
     X_WH[:, :3, :3] = Rotation.random(n, random_state=rng).as_matrix()
     X_WH[:, :3, 3] = rng.uniform(-0.5, 0.5, (n, 3))

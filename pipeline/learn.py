@@ -11,14 +11,26 @@ import json
 import time
 from pathlib import Path
 
+import numpy
 import numpy as np
+import pydrake
+import scipy
+from scipy.spatial import cKDTree
 
 from pipeline import __version__
-from pipeline.contact_model import ContactModel, learn_contact_models
+from pipeline.contact_model import ContactModel, ContactModelConfig, learn_contact_models
+from pipeline.demonstration import place_frames
 from pipeline.density import JointDensity, PoseDensity
 from pipeline.errors import UserError
+from pipeline.features import compute_features
 from pipeline.files import atomic_folder
-from pipeline.hand_model import HandConfigurationModel
+from pipeline.hand import load_hand
+from pipeline.hand_model import HandConfigurationModel, HandModelConfig
+from pipeline.kinematics import HandKinematics, make_hand_geometry_plant
+from pipeline.link_surface import LinkSurfaces
+from pipeline.objects import load_object, object_cloud
+from pipeline.poses import pose_matrix
+from pipeline.sensing import observe
 
 FORMAT_VERSION = 1
 
@@ -48,10 +60,6 @@ def demonstration_cloud(demo, scenario, partial: bool = False) -> tuple[np.ndarr
     """Returns (points, normals) (m, 3) in world of the demonstration's object where it was at contact
     (h_g): a dense cloud of its full model, or what two simulated depth views see (partial). Seeded
     by the scenario, so learning and inspection see the same cloud."""
-    from pipeline.demonstration import place_frames
-    from pipeline.objects import load_object, object_cloud
-    from pipeline.poses import pose_matrix
-
     model = load_object(demo.object.id)
     _, X_WO = place_frames(demo, model)
     # The hand's contacts are relative to the object where it was at contact (h_g).
@@ -59,8 +67,6 @@ def demonstration_cloud(demo, scenario, partial: bool = False) -> tuple[np.ndarr
         X_WO = pose_matrix(demo.point("h_g").X_WO)
     rng = np.random.default_rng(scenario.seed)
     if partial:
-        from pipeline.sensing import observe
-
         p, n, _ = observe(model, X_WO, rng)
         return p, n
     return object_cloud(model, X_WO, rng, spacing=scenario.learning.cloud_spacing)
@@ -74,12 +80,6 @@ def learn(demo, scenario, partial: bool = False) -> LearnedModel:
     at h_g. partial: learn from what two simulated depth views see of it instead (pipeline.sensing;
     the paper's experiment 3). Raises UserError when the hand touches nothing.
     """
-    from pipeline.features import compute_features
-    from pipeline.hand import load_hand
-    from pipeline.kinematics import HandKinematics, make_hand_geometry_plant
-    from pipeline.link_surface import LinkSurfaces
-    from pipeline.poses import pose_matrix
-
     t0 = time.perf_counter()
     cfg = scenario.learning
     hand = load_hand(demo.hand)
@@ -131,9 +131,6 @@ def _as_plain(obj):
 
 
 def _versions() -> dict:
-    import numpy
-    import pydrake
-    import scipy
 
     return {"numpy": numpy.__version__, "scipy": scipy.__version__, "drake": getattr(pydrake, "__version__", "")}
 
@@ -169,9 +166,6 @@ def save(model: LearnedModel, folder: Path) -> None:
 
 def load(folder: Path) -> LearnedModel:
     """Reads a learned model directory written by save(); UserError on a missing or malformed one."""
-    from pipeline.contact_model import ContactModelConfig
-    from pipeline.hand_model import HandModelConfig
-
     folder = Path(folder)
     try:
         meta = json.loads((folder / "model.json").read_text())
@@ -189,7 +183,6 @@ def load(folder: Path) -> LearnedModel:
         d.sigma_r = arrays[f"link/{name}/sigma_r"]
         d.p_, d.q_, d.r_ = (arrays[f"link/{name}/{k}"] for k in ("p", "q", "r"))
         d.log_w_, d.sigma_r_ = arrays[f"link/{name}/log_w"], arrays[f"link/{name}/sigma_r"]
-        from scipy.spatial import cKDTree
 
         d.tree_ = cKDTree(d.p_)
         m = ContactModel(name, ContactModelConfig())

@@ -9,6 +9,8 @@ vectorised over points. Meshes and convex hulls are represented by dense surface
 import dataclasses
 
 import numpy as np
+import trimesh
+from pydrake.geometry import Box, Capsule, Convex, Cylinder, Mesh, Sphere
 from scipy.spatial import cKDTree
 
 
@@ -157,7 +159,6 @@ class LinkSurfaces:
     """
 
     def __init__(self, plant, scene_graph, model, link_names: list[str], mesh_samples: int = 4000):
-        from pydrake.geometry import Box, Capsule, Convex, Cylinder, Mesh, Sphere
 
         inspector = scene_graph.model_inspector()
         self.names = list(link_names)
@@ -177,8 +178,6 @@ class LinkSurfaces:
                 elif isinstance(shape, Cylinder):
                     shapes.append(_Shape("cylinder", X_LG, (shape.radius(), shape.length() / 2)))
                 elif isinstance(shape, (Mesh, Convex)):
-                    import trimesh
-
                     mesh = trimesh.load(shape.filename(), force="mesh")
                     mesh.apply_scale(shape.scale3() if hasattr(shape, "scale3") else shape.scale())
                     if isinstance(shape, Convex):

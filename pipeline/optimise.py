@@ -18,6 +18,8 @@ more: no candidate returned has a link below it, closed or opened to the pre-sha
 import dataclasses
 
 import numpy as np
+from scipy import ndimage
+from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 
 from pipeline import _compiled
@@ -175,9 +177,6 @@ class SignedDistanceGrid:
         point, negative where it lies behind that point's tangent plane, computed within `reach` of
         the cloud; nodes beyond it read +reach if connected to the grid's border without crossing the
         band near the cloud (outside), -reach otherwise (the depths of a solid)."""
-        from scipy import ndimage
-        from scipy.spatial import cKDTree
-
         lo = p_WO.min(axis=0) - reach
         dims = np.ceil((p_WO.max(axis=0) + reach - lo) / h).astype(np.int64) + 1
         axes = [lo[k] + h * np.arange(dims[k]) for k in range(3)]

@@ -13,6 +13,8 @@ import functools
 import os
 from pathlib import Path
 
+from pydrake.multibody.parsing import PackageMap, Parser
+
 from pipeline.errors import UserError
 
 _PACKAGE_ROOT = Path(__file__).resolve().parent
@@ -61,7 +63,6 @@ def configure_package_map(package_map) -> None:
 
 @functools.cache
 def _package_map():
-    from pydrake.multibody.parsing import PackageMap
 
     package_map = PackageMap()
     configure_package_map(package_map)
@@ -84,8 +85,6 @@ def resolve_url(url: str) -> Path:
 
 def make_parser(plant):
     """Returns a pydrake Parser for `plant` whose package map knows the project's packages."""
-    from pydrake.multibody.parsing import Parser
-
     parser = Parser(plant)
     configure_package_map(parser.package_map())
     return parser

@@ -5,6 +5,7 @@ each stage.
 """
 
 import dataclasses
+import dataclasses as dc
 import functools
 import time
 
@@ -13,6 +14,9 @@ import numpy as np
 from pipeline.features import compute_features
 from pipeline.grasp_quality import HoldConfig, assess
 from pipeline.grasp_quality import rank as rank_by_holding
+from pipeline.hand import load_hand
+from pipeline.kinematics import HandKinematics, make_hand_geometry_plant
+from pipeline.link_surface import LinkSurfaces
 from pipeline.optimise import LinkProbes, OptimiseConfig, Problem, arrival_openings, cluster, optimise
 from pipeline.placement import place_on_table
 from pipeline.query_density import QueryConfig, build_query_densities
@@ -67,10 +71,6 @@ class PlanResult:
 @functools.lru_cache(maxsize=4)
 def hand_setup(hand_id: str) -> tuple:
     """Returns (HandKinematics, LinkProbes) of a hand, read from its plant once per process."""
-    from pipeline.hand import load_hand
-    from pipeline.kinematics import HandKinematics, make_hand_geometry_plant
-    from pipeline.link_surface import LinkSurfaces
-
     hand = load_hand(hand_id)
     plant, scene_graph, instance = make_hand_geometry_plant(hand)
     return HandKinematics(plant, instance, hand), LinkProbes(LinkSurfaces(plant, scene_graph, instance, hand.links))
@@ -137,7 +137,6 @@ def grip_fingers(learned, hand) -> list[str]:
 
 
 def _reordered(h, order):
-    import dataclasses as dc
 
     return dc.replace(
         h,

@@ -24,7 +24,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 
-from pipeline.density import PoseDensity
+from pipeline.density import PoseDensity, sample_vmf
 from pipeline.features import SurfaceFeatures
 
 
@@ -154,7 +154,6 @@ def build_query_density(contact_model, features: SurfaceFeatures, rng: np.random
 
 
 def _draw(d: PoseDensity, k: np.ndarray, rng):
-    from pipeline.density import sample_vmf
 
     p = d.p_[k] + d.sigma_p * rng.normal(size=(len(k), 3))
     q = sample_vmf(d.q_[k], d.kappa, rng)

@@ -9,14 +9,16 @@ them and finds their resting poses like any user mesh. The same seed gives the s
 from pathlib import Path
 
 import numpy as np
+import trimesh
+import yaml
+
+from pipeline.files import write_text_atomically
 
 KINDS = ("box", "cylinder", "dome", "frustum", "ellipsoid", "prism", "bottle")
 
 
 def random_object(rng: np.random.Generator, kind: str | None = None):
     """Returns (kind, parameters {name: metres}, trimesh.Trimesh) of one random object."""
-    import trimesh
-
     kind = kind or str(rng.choice(KINDS))
     width = float(rng.uniform(0.03, 0.09))
     height = float(rng.uniform(0.04, 0.22))
@@ -70,7 +72,6 @@ def random_object(rng: np.random.Generator, kind: str | None = None):
 
 
 def _frustum(r_bottom: float, r_top: float, height: float, z0: float = 0.0, sections: int = 48):
-    import trimesh
 
     a = np.linspace(0.0, 2 * np.pi, sections, endpoint=False)
     ring = np.stack([np.cos(a), np.sin(a)], axis=1)
@@ -81,7 +82,6 @@ def _frustum(r_bottom: float, r_top: float, height: float, z0: float = 0.0, sect
 
 
 def _union(parts):
-    import trimesh
 
     try:
         return trimesh.boolean.union(parts, engine="manifold")
@@ -92,10 +92,6 @@ def _union(parts):
 def write_random_objects(out: Path, count: int, seed: int = 0) -> list[Path]:
     """Writes `count` random objects as OUT/random_<seed>_<k>.obj and a manifest OUT/objects.yaml
     (each file's kind and parameters); returns the OBJ paths. Every file appears whole or not at all."""
-    import yaml
-
-    from pipeline.files import write_text_atomically
-
     out = Path(out)
     rng = np.random.default_rng(seed)
     paths, manifest = [], []

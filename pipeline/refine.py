@@ -7,8 +7,12 @@ rejected candidate records why.
 """
 
 import dataclasses
+import time
 
 import numpy as np
+
+from pipeline.poses import pose_matrix
+from pipeline.trajectory import arm_path, grasp_plan, interpolate_poses, path_violation
 
 
 @dataclasses.dataclass
@@ -92,8 +96,6 @@ class Refined:
 def _motion_for(workcell, cfg: RefineConfig, motion, X_WH, q, X_pre, q_open, fingers, rng):
     """Returns (JointPlan, None) for a candidate's motion (wrist X_WH, contact configuration q, the
     hand arriving at q_open), or (None, reason)."""
-    from pipeline.trajectory import arm_path, grasp_plan, interpolate_poses, path_violation
-
     home = np.asarray(workcell.station.arm.home, float)
     restarts = cfg.ik_restarts
     # The hand where it arrives, at the grasp and at the pre-grasp and along the approach, does not
@@ -209,8 +211,6 @@ def grasp_motion_of(demo, hand, kin, X_WH: np.ndarray, q: np.ndarray):
     """Returns (X_WH_pre (4, 4), q_open (n_actuated,)) of a candidate grasp (wrist X_WH, joints q at
     contact): the demonstrated approach's pre-grasp h_t relative to h_g carried to X_WH, and the
     hand opened by the demonstrated h_t - h_g."""
-    from pipeline.poses import pose_matrix
-
     X_gt = np.linalg.inv(pose_matrix(demo.point("h_g").X_WH)) @ pose_matrix(demo.point("h_t").X_WH)
     q_t, q_g = demo.joints("h_t", hand), demo.joints("h_g", hand)
     q_open = kin.clamp((q + (q_t - q_g))[None])[0]
@@ -234,8 +234,6 @@ def refine(
     opening: the fraction of the demonstrated opening h_t - h_g the hand arrives with (the
     optimiser's choice, the largest that keeps every link above the table); narrower ones follow
     while the open hand collides. motion: the scenario's MotionConfig."""
-    import time
-
     t0 = time.perf_counter()
     rejected = []
     fingers = closing_fingers(demo, kin.hand)

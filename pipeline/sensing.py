@@ -8,10 +8,26 @@ removed, normals by PCA turned towards the camera that saw each point, and the v
 """
 
 import dataclasses
+import time
+from pathlib import Path
 
 import numpy as np
+from pydrake.geometry import (
+    ClippingRange,
+    DepthRange,
+    DepthRenderCamera,
+    MakeRenderEngineVtk,
+    RenderCameraCore,
+    RenderEngineVtkParams,
+)
+from pydrake.math import RigidTransform
+from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.sensors import CameraInfo, RgbdSensor
 
 from pipeline.errors import UserError
+from pipeline.features import pca_normals
+from pipeline.paths import make_parser
 
 
 @dataclasses.dataclass
@@ -59,21 +75,6 @@ def look_at(p_WC: np.ndarray, p_WT: np.ndarray) -> np.ndarray:
 def render_depth(object_sdf: str, X_WO: np.ndarray, cameras: list[np.ndarray], config: DepthCameraConfig):
     """Returns [(depth (h, w) float32 metres, inf where nothing returns), ...], one per camera pose
     X_WC (4, 4), of the object at X_WO on the table, rendered by RenderEngineVtk."""
-    from pydrake.geometry import (
-        ClippingRange,
-        DepthRange,
-        DepthRenderCamera,
-        MakeRenderEngineVtk,
-        RenderCameraCore,
-        RenderEngineVtkParams,
-    )
-    from pydrake.math import RigidTransform
-    from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
-    from pydrake.systems.framework import DiagramBuilder
-    from pydrake.systems.sensors import CameraInfo, RgbdSensor
-
-    from pipeline.paths import make_parser
-
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
     scene_graph.AddRenderer("vtk", MakeRenderEngineVtk(RenderEngineVtkParams()))
@@ -119,10 +120,6 @@ def observe(model, X_WO: np.ndarray, rng: np.random.Generator, config: DepthCame
 
     info: {"render_s": seconds for all views, "points_per_view": [...], "cameras": [X_WC, ...]}.
     """
-    import time
-
-    from pipeline.features import pca_normals
-
     cfg = config or DepthCameraConfig()
     v = np.asarray(model.mesh.vertices) @ X_WO[:3, :3].T + X_WO[:3, 3]
     lo, hi = v.min(axis=0), v.max(axis=0)
@@ -205,10 +202,6 @@ def load_cloud(path, min_points: int = 100, table_z: float = 0.0, table_margin: 
     (m, 6) points and normals), .ply or .pcd (with or without normals). Points at the table top are
     dropped; missing normals come from PCA, turned away from the cloud's centroid. UserError (one
     line) for a missing or unreadable file, too few points, NaNs or a size that looks like millimetres."""
-    from pathlib import Path
-
-    from pipeline.features import pca_normals
-
     path = Path(path)
     if not path.is_file():
         raise UserError(f"cloud file not found: {path}")

@@ -23,10 +23,12 @@ from pipeline.closing import HandCloser
 from pipeline.errors import UserError
 from pipeline.hand import load_hand
 from pipeline.judge import DISTURBANCE_DIRECTIONS, EvaluationConfig, Physics, failure_mode, pose_change
+from pipeline.meshcat_server import add_visualizer
 from pipeline.objects.sdf import cylinder_sdf
 from pipeline.poses import pose_to_transform
 from pipeline.scene import actuated_order, build_station
 from pipeline.trajectory import JointPlan, distinct_knots, grasp_plan, spline
+from pipeline.workcell import Workcell
 
 
 @dataclasses.dataclass
@@ -174,8 +176,6 @@ def execute_grasp(
     raised by the lift), splined in joint space. Raises UnreachableError when a pose has no solution.
     kwargs go to execute_plan.
     """
-    from pipeline.workcell import Workcell
-
     workcell = Workcell(scenario, object_model, X_WO)
     hand = workcell.station.hand
     home = np.asarray(workcell.station.arm.home, float)
@@ -270,8 +270,6 @@ def execute_plan(
         t_disturb = t_end + judge.disturbance_s * len(DISTURBANCE_DIRECTIONS)
     visualizer = None
     if meshcat is not None:
-        from pipeline.meshcat_server import add_visualizer
-
         visualizer = add_visualizer(builder, station.scene_graph, meshcat)
     diagram = builder.Build()
     simulator = Simulator(diagram)

@@ -13,6 +13,7 @@ This module is the one place that lays out the knots and their timing.
 import dataclasses
 
 import numpy as np
+from pydrake.trajectories import PiecewisePolynomial
 from scipy.spatial.transform import Rotation, Slerp
 
 
@@ -84,8 +85,6 @@ def spline(times, q_knots):
     """The path through knots (n_times,) x (n_times, n_joints) as the robot's drives follow it: a
     shape-preserving cubic per joint with zero end velocities (a PiecewisePolynomial of
     (n_joints, 1) values). The simulation tracks this spline, and the refinement checks it."""
-    from pydrake.trajectories import PiecewisePolynomial
-
     return PiecewisePolynomial.CubicShapePreserving(
         np.asarray(times, float), np.asarray(q_knots, float).T, zero_end_point_derivatives=True
     )

@@ -17,8 +17,14 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
+import trimesh
+from scipy.cluster.vq import kmeans2
+from scipy.spatial import cKDTree
 
 from pipeline.judge import Physics
+from pipeline.objects import object_sdf
+from pipeline.simulate import execute_plan
+from pipeline.trajectory import from_pregrasp
 
 
 @dataclasses.dataclass
@@ -44,7 +50,6 @@ class VerifyConfig:
 
 
 def _hull(points: np.ndarray):
-    import trimesh
 
     if len(points) < 4:
         return None
@@ -59,14 +64,11 @@ def perceived_parts(grid, p_WO: np.ndarray, partial: bool, n_parts: int, rng: np
     """Convex trimeshes (world frame) of the object as perceived: k-means clusters of the inside
     voxels of its signed-distance grid (pipeline.optimise.SignedDistanceGrid), each by its convex
     hull; for a partial cloud, the convex hull of the points and their shadow on the table (z = 0)."""
-    from scipy.cluster.vq import kmeans2
-
     if partial:
         floor = p_WO.copy()
         floor[:, 2] = 0.0
         hull = _hull(np.vstack([p_WO, floor]))
         return [hull] if hull is not None else []
-    from scipy.spatial import cKDTree
 
     h = grid.h
     centres = grid.inside_centres()
@@ -96,8 +98,6 @@ def perceived_object(
     """Writes the perceived object (its convex parts and an SDF of one free body whose frame is the
     world's, so that it starts where it was perceived) into `folder`; returns the SDF file's path,
     or None when nothing solid was perceived."""
-    from pipeline.objects import object_sdf
-
     parts = perceived_parts(grid, p_WO, partial, config.parts, rng)
     if not parts:
         return None
@@ -136,9 +136,6 @@ class Verifier:
     def holds(self, plan) -> bool:
         """Whether the JointPlan lifts the perceived object (False when nothing solid was perceived or
         the simulation fails on a model made from a cloud)."""
-        from pipeline.simulate import execute_plan
-        from pipeline.trajectory import from_pregrasp
-
         if self.sdf is None:
             return False
         short = from_pregrasp(plan, self.hold_s, lift=self.lift)

@@ -1,11 +1,27 @@
 """Meshcat views (Drake's own Meshcat, on localhost only): live scenes and standalone HTML replays."""
 
 import dataclasses
+import time
 
 import numpy as np
-from pydrake.geometry import MeshcatVisualizer, Role
+from pydrake.geometry import MeshcatVisualizer, Rgba, Role
+from pydrake.math import RigidTransform
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+from pydrake.perception import BaseField, Fields, PointCloud
+from pydrake.systems.framework import DiagramBuilder
+from scipy.spatial.transform import Rotation
 
+from pipeline.demonstration import _vector, execute_demonstration, place_frames, record, save_demonstration
 from pipeline.errors import UserError
+from pipeline.evaluate import run_trial_detailed
+from pipeline.features import compute_features
+from pipeline.hand import load_hand
+from pipeline.kinematics import HandKinematics, make_hand_geometry_plant
+from pipeline.learn import demonstration_cloud, learn
+from pipeline.objects import load_object
+from pipeline.paths import make_parser
+from pipeline.plan import hand_setup
+from pipeline.poses import Pose, pose_matrix
 
 
 class InteractiveRecorder:
@@ -22,15 +38,6 @@ class InteractiveRecorder:
     ANGLES = (("roll", -180.0, 180.0, 1.0), ("pitch", -90.0, 90.0, 1.0), ("yaw", -180.0, 180.0, 1.0))
 
     def __init__(self, demo, scenario, meshcat, out_path):
-        import numpy as np
-        from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
-        from pydrake.systems.framework import DiagramBuilder
-
-        from pipeline.demonstration import _vector, place_frames
-        from pipeline.hand import load_hand
-        from pipeline.kinematics import HandKinematics
-        from pipeline.objects import load_object
-        from pipeline.paths import make_parser
 
         self.demo, self.scenario, self.meshcat, self.out_path = demo, scenario, meshcat, out_path
         self.hand = load_hand(demo.hand)
@@ -43,7 +50,6 @@ class InteractiveRecorder:
         plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("table_top", table))
         (self._hand_model,) = parser.AddModels(url=self.hand.model_url)
         (obj_model,) = parser.AddModels(str(obj.sdf_path))
-        from pydrake.math import RigidTransform
 
         plant.WeldFrames(
             plant.world_frame(), plant.get_body(plant.GetBodyIndices(obj_model)[0]).body_frame(), RigidTransform(X_WO)
@@ -68,8 +74,6 @@ class InteractiveRecorder:
 
     def values(self):
         """Returns (X_PH Pose, preshape dict) from the sliders."""
-        from pipeline.poses import Pose
-
         m = self.meshcat
         xyz = [m.GetSliderValue(f"wrist {n} (m)") for n, *_ in self.WRIST]
         rpy = [m.GetSliderValue(f"wrist {n} (deg)") for n, *_ in self.ANGLES]
@@ -78,10 +82,6 @@ class InteractiveRecorder:
 
     def step(self) -> None:
         """Draws the hand where the sliders put it (its base a free body: no arm, no physics)."""
-        from pydrake.math import RigidTransform
-
-        from pipeline.poses import pose_matrix
-
         pose, joints = self.values()
         plant_context = self.plant.GetMyMutableContextFromRoot(self.context)
         X_WH = self.X_WP @ pose_matrix(pose)
@@ -98,10 +98,6 @@ class InteractiveRecorder:
         """Records the demonstration from the sliders in simulation; saves it if the object lifts.
 
         Returns the check's LiftResult (also kept as last_result)."""
-        import dataclasses
-
-        from pipeline.demonstration import execute_demonstration, record, save_demonstration
-
         pose, joints = self.values()
         rec = dataclasses.replace(self.demo.recording, X_PH=pose, preshape=joints)
         demo = dataclasses.replace(self.demo, recording=rec)
@@ -120,7 +116,6 @@ class InteractiveRecorder:
         return result
 
     def run(self, poll_s: float = 0.05) -> None:
-        import time
 
         print(f"open {self.meshcat.web_url()} ; move the sliders, press 'Close and save'; Ctrl-C ends")
         while True:
@@ -161,10 +156,6 @@ def weight_colours(w) -> np.ndarray:
 
 def draw_cloud(meshcat, path: str, p_W, rgb=None, point_size: float = 0.002, rgba=None) -> None:
     """Draws points p_W (n, 3), coloured per point by rgb (n, 3) in [0, 1] or all in one Rgba."""
-    import numpy as np
-    from pydrake.geometry import Rgba
-    from pydrake.perception import BaseField, Fields, PointCloud
-
     p_W = np.asarray(p_W, float)
     fields = BaseField.kXYZs | (BaseField.kRGBs if rgb is not None else 0)
     cloud = PointCloud(len(p_W), Fields(fields))
@@ -177,9 +168,6 @@ def draw_cloud(meshcat, path: str, p_W, rgb=None, point_size: float = 0.002, rgb
 def draw_feature_frames(meshcat, path: str, features, n: int = 400, length: float = 0.01, seed: int = 0) -> None:
     """Draws n of the features' frames as line segments: normals blue, first principal direction red,
     second green (paths .../normals, .../k1, .../k2)."""
-    import numpy as np
-    from pydrake.geometry import Rgba
-
     rng = np.random.default_rng(seed)
     k = rng.choice(len(features), min(n, len(features)), replace=False)
     p, R = features.p[k], features.R[k]
@@ -193,8 +181,6 @@ class HandDrawer:
     no physics): each body's geometry as Meshcat objects under a path of one's choosing."""
 
     def __init__(self, hand):
-
-        from pipeline.kinematics import make_hand_geometry_plant
 
         self.hand = hand
         self.plant, scene_graph, self.model = make_hand_geometry_plant(hand)
@@ -211,7 +197,6 @@ class HandDrawer:
             )  # fmt: skip
 
     def draw(self, meshcat, path: str, X_WH, q, rgba) -> None:
-        from pydrake.math import RigidTransform
 
         self.plant.SetFreeBodyPose(self.context, self.base, RigidTransform(X_WH))
         for name, value in self.hand.joint_values(q).items():
@@ -226,9 +211,6 @@ class HandDrawer:
 def contact_points(density, X_WL) -> tuple:
     """(p_W (n, 3), weights (n,)): where a link's kernels put its contact, each kernel being the link's
     pose in a feature frame at a contact point (so that point is the inverse pose's origin)."""
-    import numpy as np
-    from scipy.spatial.transform import Rotation
-
     R_FL = Rotation.from_quat(density.q_).as_matrix()
     p_LC = -np.einsum("nji,nj->ni", R_FL, density.p_)
     return p_LC @ X_WL[:3, :3].T + X_WL[:3, 3], np.exp(density.log_w_ - density.log_w_.max())
@@ -237,9 +219,6 @@ def contact_points(density, X_WL) -> tuple:
 def query_points(density, p_LC_mean) -> tuple:
     """(p_W (n, 3), weights (n,)) of a query density: each kernel's link pose moved to the centre of the
     link's demonstrated contact patch, so the cloud lies where the link would touch."""
-    import numpy as np
-    from scipy.spatial.transform import Rotation
-
     R_WL = Rotation.from_quat(density.q_).as_matrix()
     return density.p_ + R_WL @ p_LC_mean, np.exp(density.log_w_ - density.log_w_.max())
 
@@ -276,16 +255,6 @@ def inspect(
     - the robot and the true object, and the chosen grasp's approach, closing and lift as recorded
       by the simulation, then (in the same animation) the clusters one after another, step_s each.
     """
-    import numpy as np
-    from pydrake.geometry import Rgba
-    from pydrake.math import RigidTransform
-
-    from pipeline.evaluate import run_trial_detailed
-    from pipeline.features import compute_features
-    from pipeline.learn import demonstration_cloud, learn
-    from pipeline.plan import hand_setup
-    from pipeline.poses import pose_matrix
-
     learned = learn(demo, scenario, partial=train_partial)
     trial, detail = run_trial_detailed(
         scenario, learned, demo, object_id, seed, meshcat=meshcat, partial=partial, progress=progress
@@ -356,8 +325,6 @@ def inspect(
 def serve_inspection(meshcat, inspection: Inspection, poll_s: float = 0.05, duration_s: float | None = None) -> None:
     """The live page's controls: a slider that shows one ranked cluster's hand (0: all of them).
     Runs until Ctrl-C (or duration_s)."""
-    import time
-
     if inspection.clusters == 0:
         print("no grasp cluster to step through")
     elif "grasp cluster (0: all)" not in meshcat.GetSliderNames():

@@ -1,7 +1,10 @@
 """Building the bundled objects from models/objects/catalog.yaml into models/objects/<id>/ (committed):
 ``python -m pipeline.objects [ids] [--sdf-only]``."""
 
+import argparse
 import json
+
+import trimesh
 
 from pipeline.objects.decomposition import decompose
 from pipeline.objects.loading import catalog, settled_meta
@@ -45,16 +48,12 @@ def build_bundled(spec: ObjectSpec, settings: Decomposition | None = None) -> di
 
 def main(argv: list[str] | None = None) -> int:
     """Regenerates the bundled objects (all, or the ids given)."""
-    import argparse
-
     parser = argparse.ArgumentParser(description="Regenerate the bundled objects in models/objects/")
     parser.add_argument("ids", nargs="*", help="object ids (default: all)")
     parser.add_argument("--sdf-only", action="store_true", help="rewrite the SDFs from the committed meshes and parts")
     args = parser.parse_args(argv)
     specs = [o for o in catalog().objects if not args.ids or o.id in args.ids]
     if args.sdf_only:
-        import trimesh
-
         for spec in specs:
             folder = models_dir() / "objects" / spec.id
             meta = json.loads((folder / "meta.json").read_text())

@@ -2,6 +2,7 @@
 its convex parts."""
 
 import numpy as np
+import trimesh
 
 from pipeline.objects.model import ObjectModel
 
@@ -14,7 +15,6 @@ def object_cloud(
 
     About one point per `spacing`^2 of surface, uniformly at random.
     """
-
     mesh = model.mesh.copy()
     mesh.apply_transform(X_WO)
     points, normals = sample_surface_with_normals(mesh, max(int(mesh.area / spacing**2), 100), rng)
@@ -25,7 +25,6 @@ def object_cloud(
 def sample_surface_with_normals(mesh, n: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
     """Returns (points (n, 3), unit normals (n, 3)) uniform on a mesh's surface, with the mesh's
     normals interpolated smoothly within faces and kept sharp across edges (a rim has two sides)."""
-    import trimesh
 
     # smooth_shaded splits vertices at sharp edges; it also reorders faces, so sample on it directly.
     smooth = mesh.smooth_shaded

@@ -6,6 +6,7 @@ import sys
 import time
 
 import numpy as np
+import trimesh
 
 from pipeline.errors import UserError
 from pipeline.objects.model import Decomposition
@@ -67,8 +68,6 @@ def _coacd_isolated(vertices, faces, s: Decomposition, timeout_s: float):
 def decompose(mesh, settings: Decomposition | None = None, timeout_s: float = COACD_TIMEOUT_S) -> tuple[list, float]:
     """Returns (convex parts as trimeshes, seconds taken) of a watertight mesh, by CoACD in a child
     process (settings, then FALLBACK on a crash or a time-out); UserError when both fail."""
-    import trimesh
-
     s = settings or Decomposition()
     t0 = time.perf_counter()
     vertices, faces = np.asarray(mesh.vertices, float), np.asarray(mesh.faces, np.int64)

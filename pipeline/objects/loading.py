@@ -14,6 +14,8 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
+import trimesh
+import yaml
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
 from pipeline.errors import UserError
@@ -42,8 +44,6 @@ def bundled_ids() -> list[str]:
 
 def ycb_urls() -> list[str]:
     """Returns the package:// URLs of the YCB objects the project uses (models/objects/ycb.yaml)."""
-    import yaml
-
     return list(yaml.safe_load((models_dir() / "objects" / "ycb.yaml").read_text())["objects"])
 
 
@@ -74,7 +74,6 @@ def describe(spec: str) -> dict:
 
 
 def load_folder(folder: Path, name: str, source: str, display: str, rest: str, mass: float, seconds: float, meta: dict):
-    import trimesh
 
     mesh = trimesh.load(str(folder / f"{name}.obj"), force="mesh")
     parts = [trimesh.load(str(p), force="mesh") for p in sorted((folder / "parts").glob("part_*.obj"))]

@@ -4,6 +4,8 @@ user mesh and YCB object goes through before it is decomposed."""
 from pathlib import Path
 
 import numpy as np
+import trimesh
+from scipy import ndimage
 
 from pipeline.errors import UserError
 
@@ -26,8 +28,6 @@ SEAL_VOXELS = 3
 
 def load_mesh_file(path: Path, scale: float = 1.0):
     """Returns the mesh of a file in metres (scaled), glTF's y-up turned to Drake's z-up; UserError on bad input."""
-    import trimesh
-
     if not path.is_file():
         raise UserError(f"file not found: {path}")
     if path.suffix.lower() not in MESH_SUFFIXES:
@@ -66,7 +66,6 @@ def load_mesh_file(path: Path, scale: float = 1.0):
 
 
 def union(meshes):
-    import trimesh
 
     return trimesh.boolean.union(meshes, engine="manifold")
 
@@ -85,7 +84,6 @@ def make_watertight(mesh, pitch_fraction: float = 1 / 80):
     with small holes filled; the union of its pieces when they are closed (a file of overlapping
     parts: the union drops the interior faces); otherwise remeshed from a filled voxel grid.
     """
-    import trimesh
 
     def closed(m):
         return m.is_watertight and m.is_winding_consistent
@@ -109,7 +107,6 @@ def make_watertight(mesh, pitch_fraction: float = 1 / 80):
         return outward(m)
     if all(closed(p) for p in pieces):
         return union([outward(p) for p in pieces])
-    from scipy import ndimage
 
     pitch = float(m.extents.max()) * pitch_fraction
     voxels = m.voxelized(pitch)

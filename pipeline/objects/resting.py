@@ -2,10 +2,12 @@
 above the table, it must stay put) with the simulation settings the caller gives."""
 
 import numpy as np
+import trimesh
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import AddMultibodyPlant
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
+from scipy.spatial import ConvexHull
 
 from pipeline.paths import make_parser
 from pipeline.scene import SimulationConfig, set_friction
@@ -41,9 +43,6 @@ def stable_poses(mesh, com=None, max_poses: int = 6, min_margin: float = 0.004) 
     (the convex hull's points on the table): a cylinder on its side rests on a line and rolls away
     at a touch, so it is left out unless nothing else is stable.
     """
-    import trimesh
-    from scipy.spatial import ConvexHull
-
     com = mesh.center_mass if com is None else com
     transforms, probs = trimesh.poses.compute_stable_poses(mesh, center_mass=com, n_samples=1, threshold=0.0)
     hull = np.asarray(mesh.convex_hull.vertices)

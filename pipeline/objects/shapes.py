@@ -4,6 +4,7 @@
 import math
 
 import numpy as np
+import trimesh
 
 from pipeline.objects.repair import union
 
@@ -11,8 +12,6 @@ from pipeline.objects.repair import union
 def _revolve(profile, sections: int = 64):
     """Returns the watertight solid of revolution about z of a closed (r, z) profile that starts
     and ends on the axis."""
-    import trimesh
-
     mesh = trimesh.creation.revolve(np.asarray(profile, float), sections=sections)
     mesh.merge_vertices()
     mesh.fix_normals()
@@ -27,8 +26,6 @@ def _revolved_parts(quads, sections: int = 36) -> list:
     (0.15 mm at r = 4 cm with 36 sectors), far closer than a general decomposition gets on a thin
     curved shell.
     """
-    import trimesh
-
     parts = []
     angles = np.linspace(0, 2 * np.pi, sections + 1)
     for quad in quads:
@@ -42,8 +39,6 @@ def _revolved_parts(quads, sections: int = 36) -> list:
 def _tube_parts(path: np.ndarray, radius: float) -> list:
     """Returns convex parts of a tube swept along the polyline `path` (n, 3): the hulls of rings at
     consecutive points, so the parts follow the same polyline as the swept mesh."""
-    import trimesh
-
     rings, tangents = [], []
     for k in range(len(path)):
         t = path[min(k + 1, len(path) - 1)] - path[max(k - 1, 0)]
@@ -133,7 +128,6 @@ def _cylinder(d):
 
 
 def _box(d):
-    import trimesh
 
     m = trimesh.creation.box([d["x"], d["y"], d["z"]])
     m.apply_translation([0, 0, d["z"] / 2])
@@ -142,8 +136,6 @@ def _box(d):
 
 def _stadium(d):
     """A tin with rounded ends: the hull of two cylinders."""
-    import trimesh
-
     L, W, H = d["length"], d["width"], d["height"]
     ends = []
     for x in (-(L - W) / 2, (L - W) / 2):
@@ -155,8 +147,6 @@ def _stadium(d):
 
 def _tube(d):
     """A toothpaste tube: an elliptical end tapering to a flat seal, with a cap; built lying flat."""
-    import trimesh
-
     L, W, T, seal = d["length"], d["width"], d["thickness"], d["seal"]
     a = np.linspace(0, 2 * np.pi, 40, endpoint=False)
     ellipse = np.stack([np.zeros_like(a), 0.5 * W * np.cos(a), 0.5 * T * np.sin(a)], 1)
@@ -172,8 +162,6 @@ def _tube(d):
 
 def _stapler(d):
     """A stapler: a base plate, a hinge block and an arm rising slightly from the hinge."""
-    import trimesh
-
     L, W, H = d["length"], d["width"], d["height"]
     base = trimesh.creation.box([L, W, 0.3 * H])
     base.apply_translation([0, 0, 0.15 * H])
@@ -208,8 +196,6 @@ def _bowl(d):
 
 def _open_box(d):
     """An open-topped box (a cutlery holder)."""
-    import trimesh
-
     x, y, z, w = d["x"], d["y"], d["z"], d["wall"]
     outer = trimesh.creation.box([x, y, z])
     outer.apply_translation([0, 0, z / 2])
