@@ -18,7 +18,7 @@ from pipeline.features import compute_features
 from pipeline.kinematics import make_hand_plant
 from pipeline.learn import learn
 from pipeline.objects import load_object, object_cloud
-from pipeline.optimise import _perturb, anneal, cluster, initialise, optimise
+from pipeline.optimise import anneal, cluster, initialise, optimise, perturb
 from pipeline.plan import make_problem, object_pose
 from pipeline.query_density import build_query_densities
 
@@ -58,7 +58,7 @@ def _naive_seconds_per_candidate_step(problem, learned, X_WH, q, steps: int) -> 
         cur = one_score(cur_X[0], cur_q[0])
         for k in range(steps):
             T = cfg.t_start + (cfg.t_end - cfg.t_start) * k / max(steps - 1, 1)
-            new_X, new_q = _perturb(cur_X, cur_q, T, cfg, problem.kin, rng)
+            new_X, new_q = perturb(cur_X, cur_q, T, cfg, problem.kin, rng)
             new = one_score(new_X[0], new_q[0])
             if new >= cur or rng.random() < np.exp((new - cur) / (cfg.accept_scale * T)):
                 cur_X, cur_q, cur = new_X, new_q, new

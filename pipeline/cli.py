@@ -168,7 +168,6 @@ def _add_verify_arg(p: argparse.ArgumentParser) -> None:
 
 
 def cmd_demos(args) -> int:
-
     if args.hand:
         load_hand(args.hand)
     rows = []
@@ -198,7 +197,6 @@ def cmd_demos(args) -> int:
 
 
 def cmd_hands(args) -> int:
-
     rows = []
     for hand_id in available("hands"):
         h = load_hand(hand_id)
@@ -224,7 +222,6 @@ def cmd_hands(args) -> int:
 
 
 def cmd_objects(args) -> int:
-
     rows = [describe(i) for i in bundled_ids()]
     for url in ycb_urls():
         try:
@@ -245,7 +242,6 @@ def cmd_objects(args) -> int:
 
 
 def cmd_object(args) -> int:
-
     scenario = _scenario(args)
     t0 = time.perf_counter()
     m = load_object(args.object, **scenario.user_mesh.options())
@@ -274,7 +270,6 @@ def cmd_object(args) -> int:
 
 
 def cmd_learn(args) -> int:
-
     scenario = _scenario(args)
     check_writable(Path(args.out), "--out", folder=True)
     demo = load_demonstration(args.demo, scenario.hand)
@@ -292,7 +287,6 @@ def cmd_learn(args) -> int:
 
 
 def cmd_record(args) -> int:
-
     scenario = _scenario(args)
     demo = load_demonstration(args.demo, scenario.hand)
     # A recording goes where --out says, by default a new file in the working directory; only
@@ -326,7 +320,6 @@ def cmd_record(args) -> int:
 
 
 def cmd_plan(args) -> int:
-
     scenario = _scenario(args)
     check_writable(Path(args.out), "--out")
     if args.candidates is not None:
@@ -383,7 +376,6 @@ def cmd_plan(args) -> int:
 
 
 def cmd_bench(args) -> int:
-
     scenario = _scenario(args)
     r = run_benchmark(scenario, repeats=args.repeats)
     if _emit_json(args, r):
@@ -402,7 +394,6 @@ def cmd_bench(args) -> int:
 
 
 def cmd_bench_fk(args) -> int:
-
     hand = load_hand(_scenario(args).hand)
     r = benchmark_fk(hand, n=args.n, n_drake=args.n_drake, repeats=args.repeats)
     if not _emit_json(args, r):
@@ -414,7 +405,6 @@ def cmd_bench_fk(args) -> int:
 
 
 def cmd_scripted(args) -> int:
-
     scenario = _scenario(args)
     check_writable(Path(args.out), "--out", folder=True)
     out = Path(args.out)
@@ -507,7 +497,6 @@ def _write_trials(path: Path, trials, complete: bool = True) -> None:
 
 
 def _trials_doc(trials, complete: bool = True) -> dict:
-
     doc = {"complete": complete, "trials": [t.as_dict() for t in trials], "summary": summary(trials)}
     for m in {t.method for t in trials}:
         doc[f"summary_{m}"] = summary([t for t in trials if t.method == m])
@@ -515,7 +504,6 @@ def _trials_doc(trials, complete: bool = True) -> dict:
 
 
 def cmd_inspect(args) -> int:
-
     scenario = _scenario(args)
     if args.html:
         check_writable(Path(args.html), "--html")
@@ -550,7 +538,6 @@ def cmd_inspect(args) -> int:
 
 
 def cmd_demo(args) -> int:
-
     scenario = _scenario(args)
     check_writable(Path(args.out), "--out", folder=True)
     load_hand(scenario.hand)  # a bad hand fails here, before any work
@@ -582,7 +569,6 @@ def cmd_demo(args) -> int:
 
 
 def cmd_evaluate(args) -> int:
-
     scenario = _scenario(args)
     load_hand(scenario.hand)
     partial, train_partial = args.partial or args.train_partial, args.train_partial
@@ -641,7 +627,6 @@ def cmd_evaluate(args) -> int:
 
 
 def cmd_batch(args) -> int:
-
     scenario = _scenario(args)
     check_writable(Path(args.out), "--out", folder=True)
     load_hand(scenario.hand)
@@ -682,7 +667,6 @@ def cmd_batch(args) -> int:
 
 
 def cmd_bench_batch(args) -> int:
-
     scenario = _scenario(args)
     logging.getLogger("drake").setLevel(logging.WARNING)
     rows = benchmark(scenario, args.demo, args.count, args.workers, args.seed)
@@ -702,7 +686,6 @@ def cmd_bench_batch(args) -> int:
 
 
 def cmd_random_objects(args) -> int:
-
     check_writable(Path(args.out), "--out", folder=True)
     paths = write_random_objects(Path(args.out), args.count, args.seed)
     if not args.quiet:
@@ -716,7 +699,6 @@ def load_demo_object(demo_name: str, hand_id: str = "dlr_hit_2") -> str:
 
 
 def build_parser() -> argparse.ArgumentParser:
-
     parser = _Parser(
         prog="grasp-transfer",
         description="Learn a dexterous grasp from one demonstration and transfer it to novel objects (Drake).",

@@ -204,7 +204,7 @@ def place_frames(demo: Demonstration, model) -> tuple[np.ndarray, np.ndarray]:
     return place_on_table(model, o.rest_pose, o.xy, o.yaw_deg, what=f"demonstration {demo.name}")
 
 
-def _vector(hand, values: dict, base: np.ndarray) -> np.ndarray:
+def joint_vector(hand, values: dict, base: np.ndarray) -> np.ndarray:
     q = base.copy()
     for name, v in values.items():
         if name not in hand.actuated_joints:
@@ -241,7 +241,7 @@ def record(demo: Demonstration, scenario, meshcat=None):
     direction /= np.linalg.norm(direction)
     X_WH_pre = X_WH.copy()
     X_WH_pre[:3, 3] -= rec.approach_distance * (X_WH[:3, :3] @ direction)
-    q_open = _vector(hand, rec.preshape, hand.preshape_vector())
+    q_open = joint_vector(hand, rec.preshape, hand.preshape_vector())
     _check_preshape_clear(demo, scenario, model, X_WO, X_WH, q_open)
     motion = GraspMotion(
         X_WH_pre=X_WH_pre, X_WH=X_WH, q_open=q_open, fingers=list(rec.grip_fingers), closing_speed=rec.closing_speed

@@ -55,7 +55,6 @@ class HandKinematics:
     """
 
     def __init__(self, plant, model, hand: HandDescription):
-
         self.hand = hand
         act = list(hand.actuated_joints)
         coupled = {c.joint: c for c in hand.coupled_joints}

@@ -131,7 +131,6 @@ def _as_plain(obj):
 
 
 def _versions() -> dict:
-
     return {"numpy": numpy.__version__, "scipy": scipy.__version__, "drake": getattr(pydrake, "__version__", "")}
 
 

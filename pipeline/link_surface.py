@@ -15,7 +15,7 @@ from scipy.spatial import cKDTree
 
 
 @dataclasses.dataclass
-class _Shape:
+class CollisionShape:
     kind: str  # "box", "capsule", "sphere", "cylinder", "points"
     X_LG: np.ndarray  # (4, 4) pose of the shape frame G in the link frame L
     params: tuple  # box: half extents; capsule/cylinder: (radius, half length); sphere: (radius,)
@@ -159,10 +159,10 @@ class LinkSurfaces:
     """
 
     def __init__(self, plant, scene_graph, model, link_names: list[str], mesh_samples: int = 4000):
-
         inspector = scene_graph.model_inspector()
         self.names = list(link_names)
-        self._shapes: list[list[_Shape]] = []
+        # Per link, its collision shapes in L (what the optimiser's probes are built from).
+        self.shapes: list[list[CollisionShape]] = []
         for name in self.names:
             body = plant.GetBodyByName(name, model)
             shapes = []
@@ -170,13 +170,15 @@ class LinkSurfaces:
                 shape = inspector.GetShape(gid)
                 X_LG = inspector.GetPoseInFrame(gid).GetAsMatrix4()
                 if isinstance(shape, Box):
-                    shapes.append(_Shape("box", X_LG, (shape.width() / 2, shape.depth() / 2, shape.height() / 2)))
+                    shapes.append(
+                        CollisionShape("box", X_LG, (shape.width() / 2, shape.depth() / 2, shape.height() / 2))
+                    )
                 elif isinstance(shape, Capsule):
-                    shapes.append(_Shape("capsule", X_LG, (shape.radius(), shape.length() / 2)))
+                    shapes.append(CollisionShape("capsule", X_LG, (shape.radius(), shape.length() / 2)))
                 elif isinstance(shape, Sphere):
-                    shapes.append(_Shape("sphere", X_LG, (shape.radius(),)))
+                    shapes.append(CollisionShape("sphere", X_LG, (shape.radius(),)))
                 elif isinstance(shape, Cylinder):
-                    shapes.append(_Shape("cylinder", X_LG, (shape.radius(), shape.length() / 2)))
+                    shapes.append(CollisionShape("cylinder", X_LG, (shape.radius(), shape.length() / 2)))
                 elif isinstance(shape, (Mesh, Convex)):
                     mesh = trimesh.load(shape.filename(), force="mesh")
                     mesh.apply_scale(shape.scale3() if hasattr(shape, "scale3") else shape.scale())
@@ -184,10 +186,10 @@ class LinkSurfaces:
                         mesh = mesh.convex_hull
                     pts, face = trimesh.sample.sample_surface_even(mesh, mesh_samples, seed=0)
                     normals = mesh.face_normals[face]
-                    shapes.append(_Shape("points", X_LG, (), pts, normals, cKDTree(pts)))
+                    shapes.append(CollisionShape("points", X_LG, (), pts, normals, cKDTree(pts)))
                 else:
                     raise ValueError(f"link {name}: collision shape {type(shape).__name__} is not supported")
-            self._shapes.append(shapes)
+            self.shapes.append(shapes)
 
     def __len__(self) -> int:
         return len(self.names)
@@ -198,7 +200,7 @@ class LinkSurfaces:
         p_LQ = np.asarray(p_LQ, float).reshape(-1, 3)
         best_d = np.full(len(p_LQ), np.inf)
         best_a = np.zeros_like(p_LQ)
-        for s in self._shapes[link]:
+        for s in self.shapes[link]:
             d, a = s.signed_distance(_inverse_transform(s.X_LG, p_LQ))
             better = d < best_d
             best_d[better] = d[better]
@@ -208,7 +210,7 @@ class LinkSurfaces:
     def sample_points(self, link: int, n: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
         """Returns (p_LS (n', 3), n_L (n', 3)): points on the link's outer surface and outward normals,
         in L. Samples inside another shape of the same link are dropped, so n' <= n."""
-        shapes = self._shapes[link]
+        shapes = self.shapes[link]
         if not shapes:
             return np.zeros((0, 3)), np.zeros((0, 3))
         areas = np.array([s.area for s in shapes])

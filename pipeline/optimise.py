@@ -99,7 +99,7 @@ class LinkProbes:
 
     def __init__(self, surfaces, spacing: float = 0.01):
         self.centres, self.radii = [], []
-        for shapes in surfaces._shapes:
+        for shapes in surfaces.shapes:
             c, r = [], []
             for s in shapes:
                 X = s.X_LG
@@ -399,7 +399,11 @@ def initialise(problem: Problem, n: int, rng: np.random.Generator) -> tuple[np.n
     return _wrist_from_link(kin, link_index, X_WL, q), q
 
 
-def _perturb(X_WH, q, T, cfg, kin, rng):
+def perturb(X_WH, q, T, cfg, kin, rng):
+    """Returns (X_WH (n, 4, 4), q (n, D)): one annealing proposal for each of n candidates at
+    temperature T, the wrist moved by a normal step of cfg.step_p * T (m) and turned by a vMF draw of
+    concentration cfg.kappa_step / T^2 (in the world frame), the joints stepped by cfg.step_joints * T
+    (rad) and clamped to their limits (kin: HandKinematics)."""
     n = len(q)
     X = X_WH.copy()
     X[:, :3, 3] += cfg.step_p * T * rng.normal(size=(n, 3))
@@ -418,7 +422,7 @@ def anneal(problem: Problem, X_WH, q, rng, steps=None, progress=None):
     best_X, best_q, best_s, best_l = cur_X.copy(), cur_q.copy(), cur_s.copy(), cur_l.copy()
     for k in range(steps):
         T = cfg.t_start + (cfg.t_end - cfg.t_start) * k / max(steps - 1, 1)
-        new_X, new_q = _perturb(cur_X, cur_q, T, cfg, problem.kin, rng)
+        new_X, new_q = perturb(cur_X, cur_q, T, cfg, problem.kin, rng)
         new_s, new_l = score(problem, new_X, new_q)
         gain = np.minimum(new_s - cur_s, 0.0)  # better moves are always taken
         accept = (new_s >= cur_s) | (rng.random(len(new_s)) < np.exp(gain / (cfg.accept_scale * T)))

@@ -63,7 +63,6 @@ def configure_package_map(package_map) -> None:
 
 @functools.cache
 def _package_map():
-
     package_map = PackageMap()
     configure_package_map(package_map)
     return package_map

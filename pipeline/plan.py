@@ -137,7 +137,6 @@ def grip_fingers(learned, hand) -> list[str]:
 
 
 def _reordered(h, order):
-
     return dc.replace(
         h,
         contacts=[h.contacts[i] for i in order],

@@ -154,7 +154,6 @@ def build_query_density(contact_model, features: SurfaceFeatures, rng: np.random
 
 
 def _draw(d: PoseDensity, k: np.ndarray, rng):
-
     p = d.p_[k] + d.sigma_p * rng.normal(size=(len(k), 3))
     q = sample_vmf(d.q_[k], d.kappa, rng)
     return p, q, None

@@ -72,7 +72,6 @@ def random_object(rng: np.random.Generator, kind: str | None = None):
 
 
 def _frustum(r_bottom: float, r_top: float, height: float, z0: float = 0.0, sections: int = 48):
-
     a = np.linspace(0.0, 2 * np.pi, sections, endpoint=False)
     ring = np.stack([np.cos(a), np.sin(a)], axis=1)
     bottom = np.column_stack([r_bottom * ring, np.full(sections, z0)])
@@ -82,7 +81,6 @@ def _frustum(r_bottom: float, r_top: float, height: float, z0: float = 0.0, sect
 
 
 def _union(parts):
-
     try:
         return trimesh.boolean.union(parts, engine="manifold")
     except Exception:  # no boolean engine: the pieces' hull is a fair stand-in

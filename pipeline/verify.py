@@ -50,7 +50,6 @@ class VerifyConfig:
 
 
 def _hull(points: np.ndarray):
-
     if len(points) < 4:
         return None
     try:

@@ -11,7 +11,7 @@ from pydrake.perception import BaseField, Fields, PointCloud
 from pydrake.systems.framework import DiagramBuilder
 from scipy.spatial.transform import Rotation
 
-from pipeline.demonstration import _vector, execute_demonstration, place_frames, record, save_demonstration
+from pipeline.demonstration import execute_demonstration, joint_vector, place_frames, record, save_demonstration
 from pipeline.errors import UserError
 from pipeline.evaluate import run_trial_detailed
 from pipeline.features import compute_features
@@ -38,7 +38,6 @@ class InteractiveRecorder:
     ANGLES = (("roll", -180.0, 180.0, 1.0), ("pitch", -90.0, 90.0, 1.0), ("yaw", -180.0, 180.0, 1.0))
 
     def __init__(self, demo, scenario, meshcat, out_path):
-
         self.demo, self.scenario, self.meshcat, self.out_path = demo, scenario, meshcat, out_path
         self.hand = load_hand(demo.hand)
         obj = load_object(demo.object.id)
@@ -60,7 +59,7 @@ class InteractiveRecorder:
         self.plant, self.diagram = plant, builder.Build()
         self.context = self.diagram.CreateDefaultContext()
         rec = demo.recording
-        q0 = _vector(self.hand, rec.preshape, self.hand.preshape_vector())
+        q0 = joint_vector(self.hand, rec.preshape, self.hand.preshape_vector())
         for (name, lo, hi, step), value in zip(self.WRIST, rec.X_PH.xyz, strict=True):
             meshcat.AddSlider(f"wrist {name} (m)", lo, hi, step, value)
         for (name, lo, hi, step), value in zip(self.ANGLES, rec.X_PH.rpy_deg, strict=True):
@@ -116,7 +115,6 @@ class InteractiveRecorder:
         return result
 
     def run(self, poll_s: float = 0.05) -> None:
-
         print(f"open {self.meshcat.web_url()} ; move the sliders, press 'Close and save'; Ctrl-C ends")
         while True:
             self.step()
@@ -181,7 +179,6 @@ class HandDrawer:
     no physics): each body's geometry as Meshcat objects under a path of one's choosing."""
 
     def __init__(self, hand):
-
         self.hand = hand
         self.plant, scene_graph, self.model = make_hand_geometry_plant(hand)
         inspector = scene_graph.model_inspector()
@@ -197,7 +194,6 @@ class HandDrawer:
             )  # fmt: skip
 
     def draw(self, meshcat, path: str, X_WH, q, rgba) -> None:
-
         self.plant.SetFreeBodyPose(self.context, self.base, RigidTransform(X_WH))
         for name, value in self.hand.joint_values(q).items():
             self.plant.GetJointByName(name, self.model).set_angle(self.context, value)

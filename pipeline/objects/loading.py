@@ -74,7 +74,6 @@ def describe(spec: str) -> dict:
 
 
 def load_folder(folder: Path, name: str, source: str, display: str, rest: str, mass: float, seconds: float, meta: dict):
-
     mesh = trimesh.load(str(folder / f"{name}.obj"), force="mesh")
     parts = [trimesh.load(str(p), force="mesh") for p in sorted((folder / "parts").glob("part_*.obj"))]
     if meta.get("rest_poses"):

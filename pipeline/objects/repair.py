@@ -66,7 +66,6 @@ def load_mesh_file(path: Path, scale: float = 1.0):
 
 
 def union(meshes):
-
     return trimesh.boolean.union(meshes, engine="manifold")
 
 

@@ -128,7 +128,6 @@ def _cylinder(d):
 
 
 def _box(d):
-
     m = trimesh.creation.box([d["x"], d["y"], d["z"]])
     m.apply_translation([0, 0, d["z"] / 2])
     return m
