@@ -28,7 +28,7 @@ from pipeline.demonstration import (
     save_demonstration,
 )
 from pipeline.errors import UserError
-from pipeline.evaluate import METHODS, PROTOCOLS, check_objects, run_trials, summary, tables
+from pipeline.evaluate import METHODS, available_protocols, check_objects, load_protocol, run_trials, summary, tables
 from pipeline.files import check_writable, write_text_atomically
 from pipeline.hand import available, load_hand
 from pipeline.kinematics import benchmark_fk
@@ -573,7 +573,7 @@ def cmd_evaluate(args) -> int:
     load_hand(scenario.hand)
     partial, train_partial = args.partial or args.train_partial, args.train_partial
     if args.protocol:
-        protocol = PROTOCOLS[args.protocol]  # argparse's choices have checked the name
+        protocol = load_protocol(args.protocol)
         # Every hand's rows, or only the rows of the hand that --hand names.
         rows = [r for r in protocol.pairs if args.hand is None or r[2] == scenario.hand]
         if not rows:
@@ -584,7 +584,7 @@ def cmd_evaluate(args) -> int:
         other_poses = protocol.other_poses
     else:
         if not args.demo or not args.object:
-            raise UserError("evaluate needs --demo and --object, or --protocol " + "|".join(PROTOCOLS))
+            raise UserError("evaluate needs --demo and --object, or --protocol " + "|".join(available_protocols()))
         pairs = [(args.demo, args.object)]
         other_poses = False
     methods = ("transfer", "baseline") if args.method == "both" else (args.method,)
@@ -729,9 +729,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--object", nargs="+", help="objects: bundled ids, package:// URLs or mesh files")
     p.add_argument(
         "--protocol",
-        choices=sorted(PROTOCOLS),
-        help="the protocol's pairs: experiment1 full models; experiment2 tested on two depth views; "
-        "experiment3 learned and tested on two depth views",
+        metavar="NAME|FILE",
+        help="an experiment's rows: a bundled protocol (models/protocols: experiment1 full models; experiment2 "
+        "tested on two depth views; experiment3 learned and tested on two depth views) or a protocol YAML file",
     )
     p.add_argument("--seeds", type=COUNT, default=3, help="trials per pair and method (resting pose, turn, planner)")
     p.add_argument("--method", default="both", help="transfer, baseline or both (default)")

@@ -19,6 +19,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from pydrake.common.yaml import yaml_load_typed
 from scipy.spatial.transform import Rotation
 
 from pipeline.demonstration import load_demonstration, place_frames
@@ -28,6 +29,7 @@ from pipeline.judge import draw_physics
 from pipeline.learn import learn
 from pipeline.meshcat_server import start_meshcat
 from pipeline.objects import UserMeshConfig, load_object, object_cloud
+from pipeline.paths import models_dir
 from pipeline.plan import hand_setup, object_pose, plan
 from pipeline.poses import pose_matrix
 from pipeline.refine import refine
@@ -41,57 +43,61 @@ METHODS = ("transfer", "baseline")
 # in its other resting poses, and novel objects.
 SPLITS = ("training", "training, other poses", "novel")
 
-# Experiment 1 of the protocol: (demonstration, novel objects, hand). The training trials run each
-# demonstration on its own object. YCB objects join for the grasp types they suit. The DLR Hand II rows
-# are the paper's DLR Justin rows.
-EXPERIMENT1 = [
-    ("pinch_support-tablet_tube", ["coke_bottle", "drops_box", "herring_tin", "toothpaste_tube"], "dlr_hit_2"),
-    ("pinch_support-coke_bottle", ["tablet_tube"], "dlr_hit_2"),
-    (
-        "pinch-coke_bottle",
-        ["tablet_tube", "toothpaste_tube", "package://drake_models/ycb/005_tomato_soup_can.sdf"],
-        "dlr_hit_2",
-    ),
-    (
-        "power-dumpling_box",
-        ["herring_tin", "chocsticks_box", "package://drake_models/ycb/004_sugar_box.sdf"],
-        "dlr_hit_2",
-    ),
-    ("rim-water_glass", ["tea_cup_1", "tea_cup_2"], "dlr_hit_2"),
-    ("rim-mug_2", ["tea_cup_1", "tea_cup_2"], "dlr_hit_2"),
-    ("handle-mug_1", ["mug_2"], "dlr_hand_2"),
-    ("handle-mug_2", ["mug_1"], "dlr_hand_2"),
-    ("top-mug_1", ["water_glass", "mug_2", "mug_3"], "dlr_hand_2"),
-    ("pinch_support-coke_bottle", ["tablet_tube"], "dlr_hand_2"),
-]
-# Experiment 2: learned on the full model, transferred to objects seen from two depth views (Fig. 12).
-EXPERIMENT2 = [
-    ("power-coke_bottle", ["spray_tin"], "dlr_hit_2"),
-    ("pinch-dumpling_box", ["moisturiser", "antiperspirant"], "dlr_hit_2"),
-]
-# Experiment 3: learned from two depth views of the stapler and transferred to objects seen the same
-# way (Fig. 13; the paper's text calls this grasp a rim grasp, its figure a pinch).
-EXPERIMENT3 = [
-    ("pinch-stapler", ["wooden_bowl", "cutlery_holder"], "dlr_hit_2"),
-]
+
+@dataclasses.dataclass
+class ProtocolRow:
+    # The hand and one of its demonstrations (models/demonstrations/<hand>/<demo>.yaml).
+    hand: str = ""
+    demo: str = ""
+    # The novel objects (bundled ids, package:// URLs or mesh files); the training rows run the
+    # demonstration on its own object.
+    objects: list[str] = dataclasses.field(default_factory=list)
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass
 class Protocol:
-    # [(demonstration, [novel object, ...], hand id), ...]
-    pairs: list
-    # The test objects seen from two depth views (partial) and the demonstration's too (train_partial).
+    """An experiment as data (models/protocols/<name>.yaml, or a user's own file)."""
+
+    # One line on what the experiment tests.
+    description: str = ""
+    # The test objects are seen from two depth views (partial), and the demonstration's too
+    # (train_partial), instead of the full model.
     partial: bool = False
     train_partial: bool = False
     # The demonstration's object is also tried in its other resting poses, a row of its own.
     other_poses: bool = True
+    rows: list[ProtocolRow] = dataclasses.field(default_factory=list)
+
+    @property
+    def pairs(self) -> list[tuple[str, list[str], str]]:
+        """[(demonstration, [novel object, ...], hand id), ...]: run_trials' pairs."""
+        return [(r.demo, list(r.objects), r.hand) for r in self.rows]
 
 
-PROTOCOLS = {
-    "experiment1": Protocol(EXPERIMENT1),
-    "experiment2": Protocol(EXPERIMENT2, partial=True),
-    "experiment3": Protocol(EXPERIMENT3, partial=True, train_partial=True),
-}
+def available_protocols() -> list[str]:
+    """The bundled protocols' names (models/protocols/*.yaml)."""
+    return sorted(p.stem for p in (models_dir() / "protocols").glob("*.yaml"))
+
+
+def load_protocol(name_or_path: str) -> Protocol:
+    """Returns a bundled protocol by name (experiment1, ...) or a protocol YAML file; UserError on a
+    missing or malformed one."""
+    path = Path(name_or_path)
+    if not name_or_path.endswith((".yaml", ".yml")):
+        path = models_dir() / "protocols" / f"{name_or_path}.yaml"
+        if not path.is_file():
+            raise UserError(
+                f"unknown protocol {name_or_path!r} (bundled: {', '.join(available_protocols())}, or a YAML file)"
+            )
+    if not path.is_file():
+        raise UserError(f"protocol file not found: {path}")
+    try:
+        protocol = yaml_load_typed(schema=Protocol, filename=str(path))
+    except Exception as e:
+        raise UserError(f"malformed protocol ({path}): {str(e).splitlines()[0]}") from None
+    if not protocol.rows or any(not r.hand or not r.demo for r in protocol.rows):
+        raise UserError(f"malformed protocol ({path}): every row needs a hand and a demo, and there must be one")
+    return protocol
 
 
 @dataclasses.dataclass

@@ -238,3 +238,38 @@ def test_a_millimetre_mesh_takes_scale_and_mass_or_density_on_every_command(tmp_
                     "--out", "p.json"]):  # fmt: skip
         args = build_parser().parse_args([*command, "--scale", "0.001", "--mass", "0.2"])
         assert (args.scale, args.mass) == (0.001, 0.2)
+
+
+def test_the_bundled_protocols_are_data_with_demonstrations_and_objects_that_exist():
+    from pipeline.demonstration import available_demos
+    from pipeline.evaluate import available_protocols, load_protocol
+    from pipeline.objects import bundled_ids, ycb_urls
+
+    assert available_protocols() == ["experiment1", "experiment2", "experiment3"]
+    known = set(bundled_ids()) | set(ycb_urls())
+    for name in available_protocols():
+        protocol = load_protocol(name)
+        assert protocol.rows and protocol.description
+        for demo, objects, hand in protocol.pairs:
+            assert demo in available_demos(hand), (name, hand, demo)
+            assert objects and set(objects) <= known, (name, objects)
+    assert load_protocol("experiment2").partial and load_protocol("experiment3").train_partial
+
+
+@pytest.mark.parametrize(
+    "text, says",
+    [
+        ("rows: [{hand: dlr_hit_2, demo: rim-water_glass, objects: [tea_cup_1]}]\ncolour: red\n", "malformed protocol"),
+        ("rows: []\n", "every row needs a hand and a demo"),
+        (None, "unknown protocol 'experiment9'"),
+    ],
+)
+def test_a_bad_protocol_is_refused_in_one_line(text, says, tmp_path, capsys):
+    if text is None:
+        arg = "experiment9"
+    else:
+        arg = str(tmp_path / "mine.yaml")
+        (tmp_path / "mine.yaml").write_text(text)
+    assert main(["evaluate", "--protocol", arg, "--seeds", "1"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert says in err and len(err.splitlines()) == 1, err

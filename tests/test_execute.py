@@ -87,9 +87,9 @@ def test_wilson_interval_and_tables():
 def test_experiment1_has_the_papers_rows_for_both_dlr_hands():
     """evaluation-protocol.md's Experiment 1 table: the DLR-HIT II rows and the DLR Hand II (Justin)
     rows, each demonstration loading for its own hand."""
-    from pipeline.evaluate import PROTOCOLS, Trial
+    from pipeline.evaluate import Trial, load_protocol
 
-    rows = PROTOCOLS["experiment1"].pairs
+    rows = load_protocol("experiment1").pairs
     by_hand = {}
     for demo_name, objects, hand in rows:
         assert load_demonstration(demo_name, hand).hand == hand
