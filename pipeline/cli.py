@@ -34,12 +34,12 @@ from pipeline.hand import available, load_hand
 from pipeline.kinematics import benchmark_fk
 from pipeline.learn import learn, load, save
 from pipeline.meshcat_server import start_meshcat
-from pipeline.objects import bundled_ids, describe, load_object, object_cloud, ycb_urls
+from pipeline.objects import bundled_ids, describe, load_object, ycb_urls
 from pipeline.plan import object_pose, plan, to_json
 from pipeline.progress import ProgressBar, bar
 from pipeline.random_objects import write_random_objects
 from pipeline.scenario import load_scenario
-from pipeline.sensing import load_cloud, observe
+from pipeline.sensing import load_cloud, perceive
 from pipeline.simulate import run_scripted_grasp
 from pipeline.visualise import InteractiveRecorder, inspect, serve_inspection
 
@@ -342,12 +342,8 @@ def cmd_plan(args) -> int:
     else:
         learned = learn(load_demonstration(args.demo, scenario.hand), scenario, partial=args.train_partial)
     hand = load_hand(learned.hand_id)
-    if args.cloud:
-        pass
-    elif args.partial:
-        p, n, _ = observe(obj, X_WO, rng)
-    else:
-        p, n = object_cloud(obj, X_WO, rng, spacing=scenario.planning.cloud_spacing)
+    if not args.cloud:
+        p, n = perceive(obj, X_WO, rng, args.partial, scenario.sensing, scenario.planning.cloud_spacing)
 
     result = plan(learned, p, n, scenario, rng, progress=bar(args.quiet))
     meta = {

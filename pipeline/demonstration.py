@@ -25,7 +25,8 @@ from pipeline.objects import load_object
 from pipeline.paths import models_dir
 from pipeline.placement import place_on_table
 from pipeline.poses import Pose, pose_dict, pose_matrix
-from pipeline.simulate import GraspMotion, UnreachableError, execute_grasp
+from pipeline.simulate import execute_grasp
+from pipeline.trajectory import GraspMotion, UnreachableError
 from pipeline.workcell import Workcell
 
 GRASP_TYPES = ("rim", "pinch", "pinch_support", "power", "handle", "top")

@@ -28,12 +28,12 @@ from pipeline.files import write_text_atomically
 from pipeline.judge import draw_physics
 from pipeline.learn import learn
 from pipeline.meshcat_server import start_meshcat
-from pipeline.objects import UserMeshConfig, load_object, object_cloud
+from pipeline.objects import UserMeshConfig, load_object
 from pipeline.paths import models_dir
 from pipeline.plan import hand_setup, object_pose, plan
 from pipeline.poses import pose_matrix
 from pipeline.refine import refine
-from pipeline.sensing import observe
+from pipeline.sensing import perceive
 from pipeline.simulate import execute_plan
 from pipeline.verify import Verifier
 from pipeline.workcell import Workcell, cloud_obstacle_sdf
@@ -261,10 +261,7 @@ def run_trial_detailed(
     # Where the robot perceives the object: everything before execution sees it there.
     X_seen = _pose_noise(rng, *pose_noise, _bbox_centre(model, X_WO)) @ X_WO
     if method == "transfer":
-        if partial:
-            p, n, _ = observe(model, X_seen, rng)
-        else:
-            p, n = object_cloud(model, X_seen, rng, spacing=cfg.cloud_spacing)
+        p, n = perceive(model, X_seen, rng, partial, scenario.sensing, cfg.cloud_spacing)
         result = plan(learned, p, n, scenario, rng, progress)
         candidates = [
             (result.X_WH[c["representative"]], result.q[c["representative"]], result.openings[c["representative"]])

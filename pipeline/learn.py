@@ -28,9 +28,9 @@ from pipeline.hand import load_hand
 from pipeline.hand_model import HandConfigurationModel, HandModelConfig
 from pipeline.kinematics import HandKinematics, make_hand_geometry_plant
 from pipeline.link_surface import LinkSurfaces
-from pipeline.objects import load_object, object_cloud
+from pipeline.objects import load_object
 from pipeline.poses import pose_matrix
-from pipeline.sensing import observe
+from pipeline.sensing import perceive
 
 FORMAT_VERSION = 1
 
@@ -66,10 +66,7 @@ def demonstration_cloud(demo, scenario, partial: bool = False) -> tuple[np.ndarr
     if demo.point("h_g").X_WO is not None:
         X_WO = pose_matrix(demo.point("h_g").X_WO)
     rng = np.random.default_rng(scenario.seed)
-    if partial:
-        p, n, _ = observe(model, X_WO, rng)
-        return p, n
-    return object_cloud(model, X_WO, rng, spacing=scenario.learning.cloud_spacing)
+    return perceive(model, X_WO, rng, partial, scenario.sensing, scenario.learning.cloud_spacing)
 
 
 def learn(demo, scenario, partial: bool = False) -> LearnedModel:

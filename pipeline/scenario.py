@@ -20,6 +20,7 @@ from pipeline.plan import PlanConfig
 from pipeline.poses import Pose
 from pipeline.refine import RefineConfig
 from pipeline.scene import SimulationConfig
+from pipeline.sensing import DepthCameraConfig
 from pipeline.trajectory import MotionConfig
 
 
@@ -36,10 +37,8 @@ class ScriptedGraspConfig:
     # Hand-chosen joint values (rad) the fingers close through before their closing controller
     # closes them on until contact; unlisted actuated joints keep their pre-shape value.
     closed: dict[str, float] = dataclasses.field(default_factory=dict)
-    # Seconds to hold after the lift, and the commanded lift of the wrist, metres (the other timings
-    # are the scenario's motion).
-    hold_s: float = 2.0
-    lift_m: float = 0.25
+    # The timings, the lift and the hold are the scenario's motion (it starts at the grasp: no
+    # approach).
 
 
 @dataclasses.dataclass
@@ -68,6 +67,8 @@ class Scenario:
     seed: int = 0
     # Physics.
     simulation: SimulationConfig = dataclasses.field(default_factory=SimulationConfig)
+    # The two simulated depth cameras of a partial observation (pipeline.sensing).
+    sensing: DepthCameraConfig = dataclasses.field(default_factory=DepthCameraConfig)
     # Learning from a demonstration.
     learning: LearningConfig = dataclasses.field(default_factory=LearningConfig)
     # Planning on a novel object.

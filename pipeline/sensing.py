@@ -27,6 +27,7 @@ from pydrake.systems.sensors import CameraInfo, RgbdSensor
 
 from pipeline.errors import UserError
 from pipeline.features import pca_normals
+from pipeline.objects import object_cloud
 from pipeline.paths import make_parser
 
 
@@ -148,6 +149,19 @@ def observe(model, X_WO: np.ndarray, rng: np.random.Generator, config: DepthCame
         raise UserError(f"the depth cameras see only {len(p)} points of the object")
     n = pca_normals(p, np.concatenate(seen_from), radius=cfg.normal_radius)
     return p, n, {"render_s": render_s, "points_per_view": counts, "cameras": cameras}
+
+
+def perceive(
+    model, X_WO: np.ndarray, rng: np.random.Generator, partial: bool, config: DepthCameraConfig, spacing: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Returns (p_WC (m, 3), n_W (m, 3)): what the robot perceives of an object (ObjectModel) at X_WO
+    (4, 4), in world: the two depth views' cloud (partial) with its estimated normals, else a dense
+    cloud of the full model (about one point per spacing^2 of surface, the mesh's normals) without
+    the face resting on the table. The planner's and the learner's one way to observe an object."""
+    if partial:
+        p, n, _ = observe(model, X_WO, rng, config)
+        return p, n
+    return object_cloud(model, X_WO, rng, spacing=spacing)
 
 
 CLOUD_SUFFIXES = (".npy", ".ply", ".pcd")

@@ -27,7 +27,7 @@ from pipeline.meshcat_server import add_visualizer
 from pipeline.objects.sdf import cylinder_sdf
 from pipeline.poses import pose_to_transform
 from pipeline.scene import actuated_order, build_station
-from pipeline.trajectory import JointPlan, distinct_knots, grasp_plan, spline
+from pipeline.trajectory import GraspMotion, JointPlan, UnreachableError, distinct_knots, grasp_plan, spline
 from pipeline.workcell import Workcell
 
 
@@ -128,25 +128,6 @@ def _arm_source(builder, plant, model, times, q_knots, joint_names):
 
 
 @dataclasses.dataclass
-class GraspMotion:
-    """What the robot does in one execution from the pre-grasp: approach, close, squeeze, lift, hold.
-
-    X_WH_pre, X_WH: (4, 4) wrist poses at the pre-grasp and at the grasp; q_open: (n_actuated,) the
-    hand at the pre-grasp and along the approach; q_contact: (n_actuated,) the planned contact
-    configuration the fingers close through (None: from q_open along their flexion directions);
-    fingers: the fingers that close until contact and squeeze (empty: every finger of the hand's
-    closing section); closing_speed: rad/s (None: the hand's).
-    """
-
-    X_WH_pre: np.ndarray
-    X_WH: np.ndarray
-    q_open: np.ndarray
-    q_contact: np.ndarray | None = None
-    fingers: list[str] = dataclasses.field(default_factory=list)
-    closing_speed: float | None = None
-
-
-@dataclasses.dataclass
 class Execution:
     """The outcome of an execution, with a trace of the hand for recording demonstrations."""
 
@@ -159,10 +140,6 @@ class Execution:
     q_arm_grasp: np.ndarray | None = None
     # The plan that was executed.
     plan: JointPlan | None = None
-
-
-class UnreachableError(Exception):
-    """A wrist pose of the motion has no inverse-kinematics solution for the arm."""
 
 
 def execute_grasp(
@@ -405,9 +382,7 @@ def run_scripted_grasp(scenario, meshcat=None, record: bool = True) -> LiftResul
     motion = GraspMotion(X_WH_pre=X_WH, X_WH=X_WH, q_open=q_open, q_contact=q_contact)
     sdf = cylinder_sdf("cylinder", cfg.object_radius, cfg.object_height, cfg.object_mass)
     X_WO = RigidTransform([*cfg.object_xy, cfg.object_height / 2]).GetAsMatrix4()
-    scripted = dataclasses.replace(
-        scenario, motion=dataclasses.replace(scenario.motion, approach_s=0.0, lift_m=cfg.lift_m, hold_s=cfg.hold_s)
-    )
+    scripted = dataclasses.replace(scenario, motion=dataclasses.replace(scenario.motion, approach_s=0.0))
     try:
         execution = execute_grasp(scripted, sdf, X_WO, motion, meshcat, record)
     except UnreachableError as e:

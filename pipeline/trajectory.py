@@ -39,6 +39,29 @@ class MotionConfig:
 
 
 @dataclasses.dataclass
+class GraspMotion:
+    """What the robot does in one execution from the pre-grasp: approach, close, squeeze, lift, hold.
+
+    X_WH_pre, X_WH: (4, 4) wrist poses at the pre-grasp and at the grasp; q_open: (n_actuated,) the
+    hand at the pre-grasp and along the approach; q_contact: (n_actuated,) the planned contact
+    configuration the fingers close through (None: from q_open along their flexion directions);
+    fingers: the fingers that close until contact and squeeze (empty: every finger of the hand's
+    closing section); closing_speed: rad/s (None: the hand's).
+    """
+
+    X_WH_pre: np.ndarray
+    X_WH: np.ndarray
+    q_open: np.ndarray
+    q_contact: np.ndarray | None = None
+    fingers: list[str] = dataclasses.field(default_factory=list)
+    closing_speed: float | None = None
+
+
+class UnreachableError(Exception):
+    """A wrist pose of the motion has no inverse-kinematics solution for the arm."""
+
+
+@dataclasses.dataclass
 class ClosingPlan:
     """What the hand does from the end of the approach: which fingers close, and when.
 
