@@ -51,6 +51,21 @@ class ContactModel:
         self.link = link
         self.config = config or ContactModelConfig()
 
+    def to_arrays(self) -> tuple[dict, dict]:
+        """(arrays, parameters) of the fitted model, for saving: the density's kernels
+        (PoseDensity.to_arrays) and {"n_points", "sigma_p", "kappa", "cutoff"}."""
+        d = self.density_
+        params = {"n_points": int(self.n_points_), "sigma_p": d.sigma_p, "kappa": d.kappa, "cutoff": d.cutoff}
+        return d.to_arrays(), params
+
+    @classmethod
+    def from_arrays(cls, link: str, arrays: dict, params: dict, config: ContactModelConfig | None = None):
+        """The fitted model of to_arrays' arrays and parameters (the features that built it are not kept)."""
+        m = cls(link, config)
+        m.density_ = PoseDensity.from_arrays(arrays, **{k: params[k] for k in ("sigma_p", "kappa", "cutoff")})
+        m.n_points_ = params["n_points"]
+        return m
+
     def fit(self, features: SurfaceFeatures, X_WL: np.ndarray, signed_distance) -> "ContactModel":
         """Learns from object features (in world) and the link pose X_WL (4, 4) at the grasp.
 

@@ -134,6 +134,21 @@ class PoseDensity:
     def n_kernels(self) -> int:
         return len(self.p_)
 
+    def to_arrays(self) -> dict:
+        """The fitted kernels ({"p" (L, 3), "q" (L, 4), "r" (L, 2), "log_w" (L,), "sigma_r" (2,)}), for
+        saving; from_arrays(arrays, sigma_p=, kappa=, cutoff=) rebuilds the density from them."""
+        return {"p": self.p_, "q": self.q_, "r": self.r_, "log_w": self.log_w_, "sigma_r": self.sigma_r_}
+
+    @classmethod
+    def from_arrays(cls, arrays: dict, **params) -> "PoseDensity":
+        """The fitted density of to_arrays' arrays and the constructor's parameters."""
+        d = cls(sigma_r=arrays["sigma_r"], **params)
+        d.p_, d.q_, d.r_ = arrays["p"], arrays["q"], arrays["r"]
+        d.log_w_, d.sigma_r_ = arrays["log_w"], arrays["sigma_r"]
+        d.tree_ = cKDTree(d.p_)
+        d.packed_ = None
+        return d
+
     def log_position_norm(self) -> float:
         """The log of the position kernel's normaliser, (2 pi sigma_p^2)^(-3/2)."""
         return -1.5 * (LOG_2PI + 2 * np.log(self.sigma_p))
@@ -244,6 +259,17 @@ class JointDensity:
         self.sigma_ = np.broadcast_to(np.asarray(self.sigma, float), (h.shape[1],)).copy()
         self.log_w_ = _normalised_log_weights(weights, len(h))
         return self
+
+    def to_arrays(self) -> dict:
+        """The fitted kernels ({"h" (L, D), "log_w" (L,), "sigma" (D,)}), for saving."""
+        return {"h": self.h_, "log_w": self.log_w_, "sigma": self.sigma_}
+
+    @classmethod
+    def from_arrays(cls, arrays: dict) -> "JointDensity":
+        """The fitted density of to_arrays' arrays."""
+        d = cls(arrays["sigma"])
+        d.h_, d.log_w_, d.sigma_ = arrays["h"], arrays["log_w"], arrays["sigma"]
+        return d
 
     def score_samples(self, h: np.ndarray) -> np.ndarray:
         """Returns log densities (n,) at configurations h (n, D)."""

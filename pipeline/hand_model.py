@@ -53,6 +53,19 @@ class HandConfigurationModel:
         self.density_ = JointDensity(cfg.sigma_h).fit(h, w)
         return self
 
+    def to_arrays(self) -> dict:
+        """The fitted model ({"h_t", "h_g" (n_actuated,), "gamma" (K,)} and its JointDensity's arrays),
+        for saving."""
+        return {"h_t": self.h_t_, "h_g": self.h_g_, "gamma": self.gamma_, **self.density_.to_arrays()}
+
+    @classmethod
+    def from_arrays(cls, arrays: dict, config: HandModelConfig | None = None) -> "HandConfigurationModel":
+        """The fitted model of to_arrays' arrays."""
+        m = cls(config)
+        m.h_t_, m.h_g_, m.gamma_ = arrays["h_t"], arrays["h_g"], arrays["gamma"]
+        m.density_ = JointDensity.from_arrays(arrays)
+        return m
+
     def configuration(self, gamma) -> np.ndarray:
         """Returns h(gamma): (n, n_actuated) for gamma (n,)."""
         gamma = np.atleast_1d(np.asarray(gamma, float))[:, None]

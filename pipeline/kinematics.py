@@ -7,6 +7,7 @@ coupled joints following their drivers.
 """
 
 import dataclasses
+import functools
 import time
 
 import numpy as np
@@ -18,7 +19,8 @@ from scipy.spatial.transform import Rotation
 
 from pipeline import _compiled
 from pipeline.errors import UserError
-from pipeline.hand import HandDescription, check_against_plant
+from pipeline.hand import HandDescription, check_against_plant, load_hand
+from pipeline.link_surface import LinkSurfaces
 from pipeline.paths import make_parser
 
 
@@ -181,6 +183,29 @@ def make_hand_geometry_plant(hand: HandDescription):
     check_against_plant(hand, plant, model)
     plant.Finalize()
     return plant, scene_graph, model
+
+
+@dataclasses.dataclass(frozen=True)
+class HandGeometry:
+    """A hand's geometry plant (alone, base free, collision geometry, finalised) and what the
+    pipeline reads from it: the batched kinematics and the links' collision surfaces (frame L)."""
+
+    hand: HandDescription
+    plant: object
+    scene_graph: object
+    model: object
+    kinematics: "HandKinematics"
+    surfaces: LinkSurfaces
+
+
+@functools.lru_cache(maxsize=8)
+def hand_geometry(hand_id: str) -> HandGeometry:
+    """The HandGeometry of an installed hand, built once per process: the one accessor the learner,
+    the planner and the views share (the plant is read-only; each user makes its own context)."""
+    hand = load_hand(hand_id)
+    plant, scene_graph, model = make_hand_geometry_plant(hand)
+    surfaces = LinkSurfaces(plant, scene_graph, model, hand.links)
+    return HandGeometry(hand, plant, scene_graph, model, HandKinematics(plant, model, hand), surfaces)
 
 
 def drake_link_poses(plant, model, hand: HandDescription, body_names, X_WH: np.ndarray, q: np.ndarray):

@@ -15,19 +15,16 @@ import numpy
 import numpy as np
 import pydrake
 import scipy
-from scipy.spatial import cKDTree
 
 from pipeline import __version__
 from pipeline.contact_model import ContactModel, ContactModelConfig, learn_contact_models
 from pipeline.demonstration import place_frames
-from pipeline.density import JointDensity, PoseDensity
 from pipeline.errors import UserError
 from pipeline.features import compute_features
 from pipeline.files import atomic_folder
 from pipeline.hand import load_hand
 from pipeline.hand_model import HandConfigurationModel, HandModelConfig
-from pipeline.kinematics import HandKinematics, make_hand_geometry_plant
-from pipeline.link_surface import LinkSurfaces
+from pipeline.kinematics import hand_geometry
 from pipeline.objects import load_object
 from pipeline.poses import pose_matrix
 from pipeline.sensing import perceive
@@ -86,9 +83,8 @@ def learn(demo, scenario, partial: bool = False) -> LearnedModel:
     features = compute_features(p, n, cfg.features)
     t_features = time.perf_counter() - t0
 
-    plant, scene_graph, instance = make_hand_geometry_plant(hand)
-    kin = HandKinematics(plant, instance, hand)
-    surfaces = LinkSurfaces(plant, scene_graph, instance, hand.links)
+    geometry = hand_geometry(hand.id)
+    kin, surfaces = geometry.kinematics, geometry.surfaces
     X_WH_t, X_WH_g = pose_matrix(demo.point("h_t").X_WH), pose_matrix(demo.point("h_g").X_WH)
     q_t, q_g = demo.joints("h_t", hand), demo.joints("h_g", hand)
     X_WL = kin.links(X_WH_g[None], q_g[None])[0]
@@ -136,24 +132,12 @@ def save(model: LearnedModel, folder: Path) -> None:
     folder = Path(folder)
     arrays = {"X_WH_t": model.X_WH_t, "X_WH_g": model.X_WH_g}
     hm = model.hand_model
-    arrays.update(
-        {
-            "hand/h_t": hm.h_t_,
-            "hand/h_g": hm.h_g_,
-            "hand/gamma": hm.gamma_,
-            "hand/h": hm.density_.h_,
-            "hand/log_w": hm.density_.log_w_,
-            "hand/sigma": hm.density_.sigma_,
-        }
-    )
+    arrays.update({f"hand/{k}": v for k, v in hm.to_arrays().items()})
     links = []
     for name, m in model.contact_models.items():
-        d = m.density_
-        links.append(
-            {"link": name, "n_points": int(m.n_points_), "sigma_p": d.sigma_p, "kappa": d.kappa, "cutoff": d.cutoff}
-        )
-        for key, value in (("p", d.p_), ("q", d.q_), ("r", d.r_), ("log_w", d.log_w_), ("sigma_r", d.sigma_r_)):
-            arrays[f"link/{name}/{key}"] = value
+        kernels, params = m.to_arrays()
+        links.append({"link": name, **params})
+        arrays.update({f"link/{name}/{k}": v for k, v in kernels.items()})
     meta = dict(model.meta, links_detail=links, hand_model_config=_as_plain(hm.config))
     with atomic_folder(folder) as tmp:
         np.savez(tmp / "model.npz", **arrays)
@@ -175,20 +159,11 @@ def load(folder: Path) -> LearnedModel:
     contact_models = {}
     for info in meta["links_detail"]:
         name = info["link"]
-        d = PoseDensity(sigma_p=info["sigma_p"], kappa=info["kappa"], cutoff=info["cutoff"])
-        d.sigma_r = arrays[f"link/{name}/sigma_r"]
-        d.p_, d.q_, d.r_ = (arrays[f"link/{name}/{k}"] for k in ("p", "q", "r"))
-        d.log_w_, d.sigma_r_ = arrays[f"link/{name}/log_w"], arrays[f"link/{name}/sigma_r"]
-
-        d.tree_ = cKDTree(d.p_)
-        m = ContactModel(name, ContactModelConfig())
-        m.density_, m.n_points_ = d, info["n_points"]
-        contact_models[name] = m
-    hm = HandConfigurationModel(HandModelConfig(**meta["hand_model_config"]))
-    hm.h_t_, hm.h_g_, hm.gamma_ = arrays["hand/h_t"], arrays["hand/h_g"], arrays["hand/gamma"]
-    jd = JointDensity(arrays["hand/sigma"])
-    jd.h_, jd.log_w_, jd.sigma_ = arrays["hand/h"], arrays["hand/log_w"], arrays["hand/sigma"]
-    hm.density_ = jd
+        prefix = f"link/{name}/"
+        kernels = {k[len(prefix) :]: v for k, v in arrays.items() if k.startswith(prefix)}
+        contact_models[name] = ContactModel.from_arrays(name, kernels, info, ContactModelConfig())
+    hand_arrays = {k[len("hand/") :]: v for k, v in arrays.items() if k.startswith("hand/")}
+    hm = HandConfigurationModel.from_arrays(hand_arrays, HandModelConfig(**meta["hand_model_config"]))
     return LearnedModel(
         meta["demo"], meta["hand"], meta["grasp_type"], contact_models, hm, arrays["X_WH_t"], arrays["X_WH_g"], meta,
         list(meta.get("grip_fingers", [])),

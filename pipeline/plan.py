@@ -14,9 +14,7 @@ import numpy as np
 from pipeline.features import compute_features
 from pipeline.grasp_quality import HoldConfig, assess
 from pipeline.grasp_quality import rank as rank_by_holding
-from pipeline.hand import load_hand
-from pipeline.kinematics import HandKinematics, make_hand_geometry_plant
-from pipeline.link_surface import LinkSurfaces
+from pipeline.kinematics import hand_geometry
 from pipeline.optimise import LinkProbes, OptimiseConfig, Problem, arrival_openings, cluster, optimise
 from pipeline.placement import place_on_table
 from pipeline.query_density import QueryConfig, build_query_densities
@@ -71,9 +69,8 @@ class PlanResult:
 @functools.lru_cache(maxsize=4)
 def hand_setup(hand_id: str) -> tuple:
     """Returns (HandKinematics, LinkProbes) of a hand, read from its plant once per process."""
-    hand = load_hand(hand_id)
-    plant, scene_graph, instance = make_hand_geometry_plant(hand)
-    return HandKinematics(plant, instance, hand), LinkProbes(LinkSurfaces(plant, scene_graph, instance, hand.links))
+    geometry = hand_geometry(hand_id)
+    return geometry.kinematics, LinkProbes(geometry.surfaces)
 
 
 def make_problem(learned, features, query: dict, config: PlanConfig, rng: np.random.Generator) -> Problem:

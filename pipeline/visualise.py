@@ -16,7 +16,7 @@ from pipeline.errors import UserError
 from pipeline.evaluate import run_trial_detailed
 from pipeline.features import compute_features
 from pipeline.hand import load_hand
-from pipeline.kinematics import HandKinematics, make_hand_geometry_plant
+from pipeline.kinematics import HandKinematics, hand_geometry
 from pipeline.learn import demonstration_cloud, learn
 from pipeline.objects import load_object
 from pipeline.paths import make_parser
@@ -180,7 +180,8 @@ class HandDrawer:
 
     def __init__(self, hand):
         self.hand = hand
-        self.plant, scene_graph, self.model = make_hand_geometry_plant(hand)
+        geometry = hand_geometry(hand.id)
+        self.plant, scene_graph, self.model = geometry.plant, geometry.scene_graph, geometry.model
         inspector = scene_graph.model_inspector()
         self.context = self.plant.CreateDefaultContext()
         self.base = self.plant.GetBodyByName(hand.base_link, self.model)
