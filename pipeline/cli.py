@@ -694,6 +694,34 @@ def load_demo_object(demo_name: str, hand_id: str = "dlr_hit_2") -> str:
     return load_demonstration(demo_name, hand_id).object.id
 
 
+def _quiet_arg(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--quiet", action="store_true", help="print nothing but errors")
+
+
+def _hand_arg(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--hand", help="hand id (default: the scenario's, dlr_hit_2)")
+
+
+# The flags several commands share, each declared once: argparse parent parsers by name.
+_COMMON = {
+    "scenario": _add_scenario_args,
+    "hand": _hand_arg,
+    "quiet": _quiet_arg,
+    "verify": _add_verify_arg,
+    "user_mesh": _add_user_mesh_args,
+}
+
+
+def _parents(*names: str) -> list[argparse.ArgumentParser]:
+    """Parent parsers (argparse's `parents=`) with the common flags of `names` (keys of _COMMON)."""
+    parents = []
+    for name in names:
+        parent = argparse.ArgumentParser(add_help=False)
+        _COMMON[name](parent)
+        parents.append(parent)
+    return parents
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="grasp-transfer",
@@ -701,27 +729,32 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    p = sub.add_parser("demo", help="the main job: learn, transfer to novel objects, refine, simulate, summarise")
-    _add_scenario_args(p)
+    p = sub.add_parser(
+        "demo",
+        help="the main job: learn, transfer to novel objects, refine, simulate, summarise",
+        parents=_parents("scenario", "quiet", "verify"),
+    )
     p.add_argument("--out", default="results", help="folder for demo.json and the Meshcat replays")
     p.add_argument("--seed", type=SEED, default=0, help="the trials' seed (resting pose, turn, physics, planner)")
     p.add_argument("--hand", help=f"hand id ({', '.join(DEMO_PAIRS)}; default: the scenario's, dlr_hit_2)")
-    _add_verify_arg(p)
     p.add_argument("--no-html", action="store_true", help="do not record Meshcat replays")
-    p.add_argument("--quiet", action="store_true", help="print nothing but errors")
     p.set_defaults(func=cmd_demo)
 
-    p = sub.add_parser("scripted", help="the scripted grasp that proves the models: close on a cylinder, lift")
-    _add_scenario_args(p)
+    p = sub.add_parser(
+        "scripted",
+        help="the scripted grasp that proves the models: close on a cylinder, lift",
+        parents=_parents("scenario", "quiet"),
+    )
     p.add_argument("--out", default="results", help="folder for the JSON summary and the Meshcat replay")
     p.add_argument("--no-html", action="store_true", help="do not record a Meshcat replay")
-    p.add_argument("--quiet", action="store_true", help="print nothing but errors")
     p.set_defaults(func=cmd_scripted)
 
-    p = sub.add_parser("evaluate", help="trials of a learned grasp on objects, planned, refined and simulated")
-    _add_scenario_args(p)
+    p = sub.add_parser(
+        "evaluate",
+        help="trials of a learned grasp on objects, planned, refined and simulated",
+        parents=_parents("scenario", "hand", "verify", "user_mesh"),
+    )
     p.add_argument("--demo", help="demonstration name (or grasp type, or file)")
-    p.add_argument("--hand", help="hand id (default: the scenario's, dlr_hit_2)")
     p.add_argument("--object", nargs="+", help="objects: bundled ids, package:// URLs or mesh files")
     p.add_argument(
         "--protocol",
@@ -737,43 +770,43 @@ def build_parser() -> argparse.ArgumentParser:
     )  # fmt: skip
     p.add_argument("--partial", action="store_true", help="the planner sees two simulated depth views, not the mesh")
     p.add_argument("--train-partial", action="store_true", help="learn from two depth views too (implies --partial)")
-    _add_verify_arg(p)
     _add_json_arg(p, "every trial and the summary")
     p.add_argument("--quiet", action="store_true", help="no line per trial")
-    _add_user_mesh_args(p)
     p.set_defaults(func=cmd_evaluate)
 
-    p = sub.add_parser("batch", help="transfer a grasp to every object of a folder or pattern, on Ray (resumable)")
-    _add_scenario_args(p)
+    p = sub.add_parser(
+        "batch",
+        help="transfer a grasp to every object of a folder or pattern, on Ray (resumable)",
+        parents=_parents("scenario", "hand", "quiet", "verify", "user_mesh"),
+    )
     p.add_argument("--demo", required=True, help="demonstration name (or grasp type, or file)")
-    p.add_argument("--hand", help="hand id (default: the scenario's, dlr_hit_2)")
     p.add_argument("--objects", required=True, metavar="DIR_OR_GLOB", help="a folder of object files, or a pattern")
     p.add_argument("--out", required=True, help="folder; results are Parquet files under OUT/results/")
     p.add_argument("--address", help="an existing Ray cluster (default: start one here, on 127.0.0.1)")
     p.add_argument("--workers", type=COUNT, help="CPUs of the local Ray, one task each (default: all)")
     p.add_argument("--partial", action="store_true", help="the planner sees two simulated depth views, not the mesh")
     p.add_argument("--retry-errors", action="store_true", help="rerun the objects whose result is an error")
-    _add_verify_arg(p)
     _add_json_arg(p, "the summary")
-    p.add_argument("--quiet", action="store_true")
-    _add_user_mesh_args(p)
     p.set_defaults(func=cmd_batch)
 
-    p = sub.add_parser("bench-batch", help="batch throughput with 1 and 2 local workers, side by side")
-    _add_scenario_args(p)
+    p = sub.add_parser(
+        "bench-batch",
+        help="batch throughput with 1 and 2 local workers, side by side",
+        parents=_parents("scenario", "hand"),
+    )
     p.add_argument("--demo", default="power-coke_bottle", help="demonstration (default: power-coke_bottle)")
-    p.add_argument("--hand", help="hand id (default: the scenario's, dlr_hit_2)")
     p.add_argument("--count", type=COUNT, default=24, help="random objects per run")
     p.add_argument("--workers", type=COUNT, nargs="+", default=[1, 2], help="worker counts, run in turn")
     p.add_argument("--seed", type=SEED, default=0, help="seed of the random objects")
     _add_json_arg(p, "the result")
     p.set_defaults(func=cmd_bench_batch)
 
-    p = sub.add_parser("random-objects", help="write random procedural objects (meshes) for batches")
+    p = sub.add_parser(
+        "random-objects", help="write random procedural objects (meshes) for batches", parents=_parents("quiet")
+    )
     p.add_argument("--count", type=COUNT, required=True)
     p.add_argument("--out", required=True, help="folder for the OBJ files and objects.yaml")
     p.add_argument("--seed", type=SEED, default=0)
-    p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=cmd_random_objects)
 
     p = sub.add_parser("demos", help="the demonstrations of each hand's library (grasp type, object, fingers)")
@@ -785,23 +818,27 @@ def build_parser() -> argparse.ArgumentParser:
     _add_json_arg(p, "the result")
     p.set_defaults(func=cmd_hands)
 
-    p = sub.add_parser("objects", help="list the objects it knows (bundled and YCB) with size and mass")
+    p = sub.add_parser(
+        "objects", help="list the objects it knows (bundled and YCB) with size and mass", parents=_parents("scenario")
+    )
     _add_json_arg(p, "the result")
-    _add_scenario_args(p)
     p.set_defaults(func=cmd_objects)
 
-    p = sub.add_parser("learn", help="learn contact models and the hand configuration model from a demonstration")
-    _add_scenario_args(p)
+    p = sub.add_parser(
+        "learn",
+        help="learn contact models and the hand configuration model from a demonstration",
+        parents=_parents("scenario", "hand", "quiet"),
+    )
     p.add_argument("--demo", required=True, help="<type>-<object> name, a grasp type (its default) or a file")
-    p.add_argument("--hand", help="hand id (default: the scenario's, dlr_hit_2)")
     p.add_argument("--out", required=True, help="folder for the learned model")
-    p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=cmd_learn)
 
-    p = sub.add_parser("record", help="record a demonstration's approach in simulation and check that it lifts")
-    _add_scenario_args(p)
+    p = sub.add_parser(
+        "record",
+        help="record a demonstration's approach in simulation and check that it lifts",
+        parents=_parents("scenario", "hand"),
+    )
     p.add_argument("--demo", required=True, help="demonstration name or file (its `recording` section)")
-    p.add_argument("--hand", help="hand id (default: the scenario's, dlr_hit_2)")
     p.add_argument("--out", help="where to write it (default: DEMO_NAME.yaml in the working directory)")
     p.add_argument("--replace", action="store_true", help="write over the demonstration's own file instead")
     p.add_argument("--force", action="store_true", help="save even when the recorded grasp does not lift")
@@ -809,27 +846,29 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--port", type=_port, help="Meshcat port (localhost only)")
     p.set_defaults(func=cmd_record)
 
-    p = sub.add_parser("plan", help="plan grasps of a learned grasp on a novel object (ranked clusters)")
-    _add_scenario_args(p)
+    p = sub.add_parser(
+        "plan",
+        help="plan grasps of a learned grasp on a novel object (ranked clusters)",
+        parents=_parents("scenario", "hand", "quiet", "user_mesh"),
+    )
     src = p.add_mutually_exclusive_group(required=True)
     src.add_argument("--demo", help="learn from this demonstration first")
     src.add_argument("--model", help="a learned model folder (grasp-transfer learn)")
-    p.add_argument("--hand", help="hand id (default: the scenario's, dlr_hit_2)")
     p.add_argument("--object", help="bundled id, package:// URL or mesh file")
     p.add_argument("--cloud", help="plan on a cloud file instead (.ply, .pcd, .npy; metres, world frame)")
-    _add_user_mesh_args(p)
     p.add_argument("--seed", type=SEED, help="default: the scenario's seed")
     p.add_argument("--candidates", type=COUNT, help="annealed candidates (default: the scenario's)")
     p.add_argument("--partial", action="store_true", help="plan on two simulated depth views of the object")
     p.add_argument("--train-partial", action="store_true", help="learn from two depth views of the demonstration")
     p.add_argument("--out", required=True, help="plan.json")
-    p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=cmd_plan)
 
-    p = sub.add_parser("inspect", help="draw every stage of one transfer in Meshcat (live, or a standalone page)")
-    _add_scenario_args(p)
+    p = sub.add_parser(
+        "inspect",
+        help="draw every stage of one transfer in Meshcat (live, or a standalone page)",
+        parents=_parents("scenario", "hand", "quiet", "user_mesh"),
+    )
     p.add_argument("--demo", required=True, help="demonstration name or file")
-    p.add_argument("--hand", help="hand id (default: the scenario's, dlr_hit_2)")
     p.add_argument("--object", required=True, help="bundled id, package:// URL or mesh file")
     p.add_argument("--seed", type=SEED, help="the trial's seed (resting pose, turn, planner); default: the scenario's")
     p.add_argument("--partial", action="store_true", help="plan on two simulated depth views of the object")
@@ -838,26 +877,27 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--html", help="write a standalone page (no server needed) and exit")
     p.add_argument("--port", type=_port, help="Meshcat port (localhost only)")
     p.add_argument("--duration", type=float, help="serve this many seconds (default: until Ctrl-C)")
-    p.add_argument("--quiet", action="store_true")
-    _add_user_mesh_args(p)
     p.set_defaults(func=cmd_inspect)
 
-    p = sub.add_parser("object", help="prepare one object (bundled id, package:// URL or mesh file) and describe it")
+    p = sub.add_parser(
+        "object",
+        help="prepare one object (bundled id, package:// URL or mesh file) and describe it",
+        parents=_parents("scenario", "user_mesh"),
+    )
     p.add_argument("object", help="bundled id, package:// URL, or mesh file (.obj .stl .ply .gltf .glb)")
-    _add_scenario_args(p)
-    _add_user_mesh_args(p)
     _add_json_arg(p, "the result")
     p.set_defaults(func=cmd_object)
 
-    p = sub.add_parser("bench", help="benchmark the transfer stages (features, query, optimise, cluster)")
-    _add_scenario_args(p)
+    p = sub.add_parser(
+        "bench", help="benchmark the transfer stages (features, query, optimise, cluster)", parents=_parents("scenario")
+    )
     p.add_argument("--repeats", type=COUNT, default=3)
     _add_json_arg(p, "the figures")
     p.set_defaults(func=cmd_bench)
 
-    p = sub.add_parser("bench-fk", help="benchmark batched hand FK against a loop over Drake")
-    _add_scenario_args(p)
-    p.add_argument("--hand", help="hand id (default: the scenario's, dlr_hit_2)")
+    p = sub.add_parser(
+        "bench-fk", help="benchmark batched hand FK against a loop over Drake", parents=_parents("scenario", "hand")
+    )
     p.add_argument("--n", type=COUNT, default=1000, help="configurations for the vectorised FK")
     p.add_argument("--n-drake", type=COUNT, default=200, help="configurations for the Drake loop")
     p.add_argument("--repeats", type=COUNT, default=5)
