@@ -39,8 +39,8 @@ from pipeline.plan import object_pose, plan, to_json
 from pipeline.progress import ProgressBar, bar
 from pipeline.random_objects import write_random_objects
 from pipeline.scenario import load_scenario
+from pipeline.scripted import run_scripted_grasp
 from pipeline.sensing import load_cloud, perceive
-from pipeline.simulate import run_scripted_grasp
 from pipeline.visualise import InteractiveRecorder, inspect, serve_inspection
 
 
@@ -323,9 +323,7 @@ def cmd_plan(args) -> int:
     scenario = _scenario(args)
     check_writable(Path(args.out), "--out")
     if args.candidates is not None:
-        opt = scenario.planning.optimise
-        opt.initial_samples = max(opt.initial_samples, opt.initial_samples * args.candidates // opt.candidates)
-        opt.candidates = args.candidates
+        scenario.planning.optimise = scenario.planning.optimise.with_candidates(args.candidates)
     seed = scenario.seed if args.seed is None else args.seed
     if bool(args.object) == bool(args.cloud):
         raise UserError("plan needs --object OBJ or --cloud FILE (one of them)")

@@ -25,7 +25,7 @@ from pipeline.objects import load_object
 from pipeline.paths import models_dir
 from pipeline.placement import place_on_table
 from pipeline.poses import Pose, pose_dict, pose_matrix
-from pipeline.simulate import execute_grasp
+from pipeline.scripted import execute_grasp
 from pipeline.trajectory import GraspMotion, UnreachableError
 from pipeline.workcell import Workcell
 

@@ -85,6 +85,12 @@ class OptimiseConfig:
     # Depth (m) the open hand may graze the object by at the pre-grasp, as refine.approach_penetration.
     approach_tolerance: float = 0.002
 
+    def with_candidates(self, n: int) -> "OptimiseConfig":
+        """A copy that anneals n candidates, drawing as many more initial samples as n is more than
+        `candidates` (never fewer than now: fewer would leave the best basins unvisited)."""
+        samples = max(self.initial_samples, self.initial_samples * n // self.candidates)
+        return dataclasses.replace(self, candidates=n, initial_samples=samples)
+
 
 # The radius of a probe that counts against the table only (a box's corner): never in the object.
 TABLE_ONLY = -1.0

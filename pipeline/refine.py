@@ -12,7 +12,7 @@ import time
 import numpy as np
 
 from pipeline.poses import pose_matrix
-from pipeline.trajectory import arm_path, grasp_plan, interpolate_poses, path_violation
+from pipeline.trajectory import GraspMotion, UnreachableError, arm_path, grasp_plan, interpolate_poses, path_violation
 
 
 @dataclasses.dataclass
@@ -254,3 +254,46 @@ def refine(
             return Refined(rank, plan, np.asarray(X_WH), rejected, time.perf_counter() - t0, float(opening))
         rejected.append((rank, why))
     return Refined(None, None, None, rejected, time.perf_counter() - t0)
+
+
+def plan_motion(workcell, motion: GraspMotion, cfg: RefineConfig, motion_cfg, restarts: int = 10):
+    """Returns (JointPlan, q_arm_pre, q_arm_grasp) of a given motion (a demonstration's, the scripted
+    grasp's) from its pre-grasp: the arm's inverse-kinematics knots at the grasp, the pre-grasp, the
+    lift and along the approach, each keeping cfg.clearance from everything (the arm's own hand
+    included), joined by trajectory.grasp_plan. Raises UnreachableError naming the pose that has no
+    solution. motion_cfg: the scenario's MotionConfig. Unlike a planned candidate's (refine), nothing
+    here is refused for a collision of the hand: the motion is given, and physics judges it."""
+    hand = workcell.station.hand
+    home = np.asarray(workcell.station.arm.home, float)
+    # The arm must not touch its own hand (physics collides them), nor the table.
+    clearance = cfg.clearance
+    q_grasp, why = workcell.solve_arm_clear(
+        motion.X_WH, motion.q_open, home, clearance, restarts, margin=cfg.arm_margin
+    )
+    if q_grasp is None:
+        raise UnreachableError("grasp" + ("" if why == "unreachable" else f" ({why})"))
+    q_pre, why = workcell.solve_arm_clear(motion.X_WH_pre, motion.q_open, q_grasp, clearance, restarts, near=True)
+    if q_pre is None:
+        raise UnreachableError("pre-grasp" + ("" if why == "unreachable" else f" ({why})"))
+    # The lift keeps the wrist's orientation and raises its position.
+    X_lift = np.array(motion.X_WH, float)
+    X_lift[2, 3] += motion_cfg.lift_m
+    q_hand = motion.q_open if motion.q_contact is None else motion.q_contact
+    q_lift, why = workcell.solve_arm_clear(X_lift, q_hand, q_grasp, clearance, restarts, near=True)
+    if q_lift is None:
+        raise UnreachableError("lift" + ("" if why == "unreachable" else f" ({why})"))
+    # The approach through wrist poses on the straight line between the pre-grasp and the grasp.
+    approach = []
+    if not np.allclose(motion.X_WH_pre, motion.X_WH):
+        approach, why = workcell.solve_approach(
+            motion.X_WH_pre, motion.X_WH, q_pre, q_grasp, motion.q_open, cfg.approach_samples, cfg.max_knot_step,
+            restarts,
+        )  # fmt: skip
+        if why is not None:
+            raise UnreachableError(f"approach ({why})")
+    fingers = motion.fingers or list(hand.closing.fingers)
+    plan = grasp_plan(
+        [q_pre], approach, q_grasp, q_lift, motion.q_open, motion.q_contact, fingers, motion_cfg,
+        workcell.velocity_limits, motion.closing_speed or hand.closing.speed,
+    )  # fmt: skip
+    return plan, q_pre, q_grasp

@@ -20,15 +20,10 @@ from pydrake.systems.framework import LeafSystem
 from pydrake.systems.primitives import TrajectorySource
 
 from pipeline.closing import HandCloser
-from pipeline.errors import UserError
-from pipeline.hand import load_hand
 from pipeline.judge import DISTURBANCE_DIRECTIONS, EvaluationConfig, Physics, failure_mode, pose_change
 from pipeline.meshcat_server import add_visualizer
-from pipeline.objects.sdf import cylinder_sdf
-from pipeline.poses import pose_to_transform
 from pipeline.scene import actuated_order, build_station
-from pipeline.trajectory import GraspMotion, JointPlan, UnreachableError, distinct_knots, grasp_plan, spline
-from pipeline.workcell import Workcell
+from pipeline.trajectory import JointPlan, distinct_knots, spline
 
 
 @dataclasses.dataclass
@@ -140,57 +135,6 @@ class Execution:
     q_arm_grasp: np.ndarray | None = None
     # The plan that was executed.
     plan: JointPlan | None = None
-
-
-def execute_grasp(
-    scenario, object_model: str, X_WO: np.ndarray, motion: GraspMotion, meshcat=None, record: bool = True, **kwargs
-) -> Execution:
-    """Executes a grasp from its pre-grasp in simulation, judged by physics: the object is a free body
-    on the table. The robot starts at the pre-grasp.
-
-    object_model: SDF file, package:// URL or SDF text of the object; X_WO (4, 4) its initial pose.
-    The arm follows inverse-kinematics solutions of the motion's wrist poses (and of the grasp pose
-    raised by the lift), splined in joint space. Raises UnreachableError when a pose has no solution.
-    kwargs go to execute_plan.
-    """
-    workcell = Workcell(scenario, object_model, X_WO)
-    hand = workcell.station.hand
-    home = np.asarray(workcell.station.arm.home, float)
-    # The arm must not touch its own hand (physics collides them), nor the table.
-    clearance, restarts = scenario.refine.clearance, 10
-    q_grasp, why = workcell.solve_arm_clear(
-        motion.X_WH, motion.q_open, home, clearance, restarts, margin=scenario.refine.arm_margin
-    )
-    if q_grasp is None:
-        raise UnreachableError("grasp" + ("" if why == "unreachable" else f" ({why})"))
-    q_pre, why = workcell.solve_arm_clear(motion.X_WH_pre, motion.q_open, q_grasp, clearance, restarts, near=True)
-    if q_pre is None:
-        raise UnreachableError("pre-grasp" + ("" if why == "unreachable" else f" ({why})"))
-    # The lift keeps the wrist's orientation and raises its position.
-    X_lift = np.array(motion.X_WH, float)
-    X_lift[2, 3] += scenario.motion.lift_m
-    q_hand = motion.q_open if motion.q_contact is None else motion.q_contact
-    q_lift, why = workcell.solve_arm_clear(X_lift, q_hand, q_grasp, clearance, restarts, near=True)
-    if q_lift is None:
-        raise UnreachableError("lift" + ("" if why == "unreachable" else f" ({why})"))
-    # The approach through wrist poses on the straight line between the pre-grasp and the grasp.
-    cfg = scenario.refine
-    approach = []
-    if not np.allclose(motion.X_WH_pre, motion.X_WH):
-        approach, why = workcell.solve_approach(
-            motion.X_WH_pre, motion.X_WH, q_pre, q_grasp, motion.q_open, cfg.approach_samples, cfg.max_knot_step,
-            restarts,
-        )  # fmt: skip
-        if why is not None:
-            raise UnreachableError(f"approach ({why})")
-    fingers = motion.fingers or list(hand.closing.fingers)
-    plan = grasp_plan(
-        [q_pre], approach, q_grasp, q_lift, motion.q_open, motion.q_contact, fingers, scenario.motion,
-        workcell.velocity_limits, motion.closing_speed or hand.closing.speed,
-    )  # fmt: skip
-    execution = execute_plan(scenario, object_model, X_WO, plan, meshcat, record, **kwargs)
-    execution.q_arm_pre, execution.q_arm_grasp = q_pre, q_grasp
-    return execution
 
 
 def execute_plan(
@@ -361,33 +305,6 @@ def execute_plan(
         disturbances_survived=survived,
     )
     return Execution(result=result, closing_trace=closing_trace, plan=plan)
-
-
-def run_scripted_grasp(scenario, meshcat=None, record: bool = True) -> LiftResult:
-    """Closes the hand on the scenario's cylinder and lifts it with the arm.
-
-    The wrist pose and the contact configuration the fingers close through come from
-    scenario.scripted_grasp; the hand starts open around the cylinder (no approach) and its closing
-    controller closes every finger until contact, then squeezes.
-    """
-    cfg = scenario.scripted_grasp
-    hand = load_hand(scenario.hand)
-    q_open = hand.preshape_vector()
-    q_contact = q_open.copy()
-    for name, value in cfg.closed.items():
-        if name not in hand.actuated_joints:
-            raise UserError(f"scripted_grasp.closed: unknown joint '{name}' of hand {hand.id}")
-        q_contact[hand.actuated_joints.index(name)] = value
-    X_WH = pose_to_transform(cfg.X_WH).GetAsMatrix4()
-    motion = GraspMotion(X_WH_pre=X_WH, X_WH=X_WH, q_open=q_open, q_contact=q_contact)
-    sdf = cylinder_sdf("cylinder", cfg.object_radius, cfg.object_height, cfg.object_mass)
-    X_WO = RigidTransform([*cfg.object_xy, cfg.object_height / 2]).GetAsMatrix4()
-    scripted = dataclasses.replace(scenario, motion=dataclasses.replace(scenario.motion, approach_s=0.0))
-    try:
-        execution = execute_grasp(scripted, sdf, X_WO, motion, meshcat, record)
-    except UnreachableError as e:
-        raise UserError(f"the {e} wrist pose of the scripted grasp is out of the arm's reach") from None
-    return execution.result
 
 
 def _hand_positions(plant, station, q_act: np.ndarray) -> np.ndarray:

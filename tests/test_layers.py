@@ -33,7 +33,7 @@ LAYERS = [
         "robot and objects",
         ["hand", "kinematics", "scene", "objects", "sensing", "modelgen", "random_objects", "meshcat_server"],
     ),  # fmt: skip
-    ("execution", ["workcell", "simulate", "refine", "verify"]),
+    ("execution", ["workcell", "simulate", "refine", "verify", "scripted"]),
     ("stages", ["demonstration", "learn", "plan"]),
     ("configuration", ["scenario"]),
     ("runs", ["evaluate", "bench", "batch", "visualise", "cli"]),

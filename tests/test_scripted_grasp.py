@@ -6,7 +6,7 @@ import pytest
 
 from pipeline.cli import main
 from pipeline.scenario import load_scenario
-from pipeline.simulate import run_scripted_grasp
+from pipeline.scripted import run_scripted_grasp
 
 
 @pytest.mark.slow
