@@ -438,30 +438,13 @@ def cmd_scripted(args) -> int:
     return 0 if r.success else 1
 
 
-# The main job's pairs: each demonstration transferred to novel bundled objects.
-# `demo`'s transfers per hand: three of its demonstrations (or one on three objects), each to an
-# object it was not demonstrated on.
-DEMO_PAIRS = {
-    "dlr_hit_2": [
-        ("rim-water_glass", ["tea_cup_1"]),
-        ("pinch-coke_bottle", ["toothpaste_tube"]),
-        ("power-dumpling_box", ["herring_tin"]),
-    ],
-    "dlr_hand_2": [
-        ("handle-mug_1", ["mug_2"]),
-        ("top-mug_1", ["water_glass"]),
-        ("pinch_support-coke_bottle", ["tablet_tube"]),
-    ],
-    "allegro": [
-        (
-            "power-coke_bottle",
-            [
-                f"package://drake_models/ycb/{y}.sdf"
-                for y in ("006_mustard_bottle", "005_tomato_soup_can", "010_potted_meat_can")
-            ],
-        )
-    ],
-}
+def demo_pairs() -> dict[str, list[tuple[str, list[str]]]]:
+    """`demo`'s transfers per hand, {hand: [(demonstration, [object, ...]), ...]}: the rows of
+    models/protocols/demo.yaml."""
+    pairs = {}
+    for demo, objects, hand in load_protocol("demo").pairs:
+        pairs.setdefault(hand, []).append((demo, objects))
+    return pairs
 
 
 def _print_progress(quiet: bool):
@@ -535,9 +518,10 @@ def cmd_demo(args) -> int:
     scenario = _scenario(args)
     check_writable(Path(args.out), "--out", folder=True)
     load_hand(scenario.hand)  # a bad hand fails here, before any work
-    if scenario.hand not in DEMO_PAIRS:
-        raise UserError(f"demo has transfers for hands {', '.join(DEMO_PAIRS)}, not {scenario.hand}; use evaluate")
-    pairs = DEMO_PAIRS[scenario.hand]
+    table = demo_pairs()
+    if scenario.hand not in table:
+        raise UserError(f"demo has transfers for hands {', '.join(table)}, not {scenario.hand}; use evaluate")
+    pairs = table[scenario.hand]
     out = Path(args.out)
     logging.getLogger("drake").setLevel(logging.WARNING)
     if not args.quiet:
@@ -734,7 +718,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--out", default="results", help="folder for demo.json and the Meshcat replays")
     p.add_argument("--seed", type=SEED, default=0, help="the trials' seed (resting pose, turn, physics, planner)")
-    p.add_argument("--hand", help=f"hand id ({', '.join(DEMO_PAIRS)}; default: the scenario's, dlr_hit_2)")
+    p.add_argument(
+        "--hand",
+        help="hand id (the hands of models/protocols/demo.yaml: dlr_hit_2, dlr_hand_2, allegro; default: the "
+        "scenario's, dlr_hit_2)",
+    )
     p.add_argument("--no-html", action="store_true", help="do not record Meshcat replays")
     p.set_defaults(func=cmd_demo)
 

@@ -245,7 +245,7 @@ def test_the_bundled_protocols_are_data_with_demonstrations_and_objects_that_exi
     from pipeline.evaluate import available_protocols, load_protocol
     from pipeline.objects import bundled_ids, ycb_urls
 
-    assert available_protocols() == ["experiment1", "experiment2", "experiment3"]
+    assert available_protocols() == ["demo", "experiment1", "experiment2", "experiment3"]
     known = set(bundled_ids()) | set(ycb_urls())
     for name in available_protocols():
         protocol = load_protocol(name)
