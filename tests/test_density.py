@@ -24,7 +24,7 @@ def test_orientation_kernel_integrates_to_one_over_s3(rng):
     """Monte Carlo over S^3 (area 2 pi^2) with uniform quaternions; 1% tolerance at 4e5 samples."""
     d = PoseDensity(sigma_p=1.0, kappa=10.0, cutoff=1e9).fit(np.zeros((1, 3)), _random_quats(1, rng))
     q = _random_quats(400_000, rng)
-    vals = np.exp(d.score_samples(np.zeros((len(q), 3)), q) - d._log_position_norm())
+    vals = np.exp(d.score_samples(np.zeros((len(q), 3)), q) - d.log_position_norm())
     assert 2 * np.pi**2 * vals.mean() == pytest.approx(1.0, rel=0.01)
 
 
@@ -112,7 +112,7 @@ def test_compiled_evaluation_matches_the_pair_search(rng):
     for k in np.unique(i):
         exact[k] = np.logaddexp.reduce(logk[i == k])
     # Terms below e^-64 of the largest kernel's peak are dropped: exact above that, never above exact.
-    log_peak = d.log_w_.max() + d.kappa + d._log_position_norm() + log_vmf_normaliser(d.kappa) - np.log(2.0)
+    log_peak = d.log_w_.max() + d.kappa + d.log_position_norm() + log_vmf_normaliser(d.kappa) - np.log(2.0)
     high = exact > log_peak - 40
     assert high.sum() > 1000 and (~high & np.isfinite(exact)).any()
     assert np.allclose(compiled[high], exact[high], rtol=0, atol=1e-6)
