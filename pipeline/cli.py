@@ -244,7 +244,7 @@ def cmd_objects(args) -> int:
 def cmd_object(args) -> int:
     scenario = _scenario(args)
     t0 = time.perf_counter()
-    m = load_object(args.object, **scenario.user_mesh.options())
+    m = load_object(args.object, **scenario.user_mesh.options(), simulation=scenario.simulation)
     row = {
         "id": m.id,
         "source": m.source,
@@ -333,7 +333,7 @@ def cmd_plan(args) -> int:
         p, n = load_cloud(args.cloud)
         X_WO = np.eye(4)
     else:
-        obj = load_object(args.object, **scenario.user_mesh.options())
+        obj = load_object(args.object, **scenario.user_mesh.options(), simulation=scenario.simulation)
         X_WO = object_pose(obj, scenario.planning)
     if args.model:
         learned = load(Path(args.model))
@@ -485,7 +485,7 @@ def cmd_inspect(args) -> int:
     if args.html:
         check_writable(Path(args.html), "--html")
     demo = load_demonstration(args.demo, scenario.hand)
-    check_objects([args.object], scenario.user_mesh)
+    check_objects([args.object], scenario.user_mesh, scenario.simulation)
     logging.getLogger("drake").setLevel(logging.WARNING)
     meshcat = start_meshcat(args.port)
     if not args.quiet and not args.html:
@@ -553,11 +553,7 @@ def cmd_evaluate(args) -> int:
     if args.protocol:
         protocol = load_protocol(args.protocol)
         # Every hand's rows, or only the rows of the hand that --hand names.
-        rows = [r for r in protocol.pairs if args.hand is None or r[2] == scenario.hand]
-        if not rows:
-            hands = ", ".join(sorted({r[2] for r in protocol.pairs}))
-            raise UserError(f"{args.protocol} has no rows for hand {scenario.hand} (it has: {hands})")
-        pairs = [(d, [load_demo_object(d, h), *objects], h) for d, objects, h in rows]
+        pairs = protocol.trial_pairs(None if args.hand is None else scenario.hand, args.protocol)
         partial, train_partial = partial or protocol.partial, train_partial or protocol.train_partial
         other_poses = protocol.other_poses
     else:
@@ -669,11 +665,6 @@ def cmd_random_objects(args) -> int:
     if not args.quiet:
         print(f"wrote {len(paths)} objects and objects.yaml to {args.out}")
     return 0
-
-
-def load_demo_object(demo_name: str, hand_id: str = "dlr_hit_2") -> str:
-    """The demonstration's own object (the training split)."""
-    return load_demonstration(demo_name, hand_id).object.id
 
 
 def _quiet_arg(p: argparse.ArgumentParser) -> None:

@@ -73,6 +73,16 @@ class Protocol:
         """[(demonstration, [novel object, ...], hand id), ...]: run_trials' pairs."""
         return [(r.demo, list(r.objects), r.hand) for r in self.rows]
 
+    def trial_pairs(self, hand: str | None = None, name: str = "the protocol") -> list[tuple[str, list[str], str]]:
+        """run_trials' pairs of the rows of `hand` (None: every hand's), each demonstration's own
+        object first (its training trials), then the row's novel objects; UserError when the
+        protocol has no row for that hand."""
+        rows = [r for r in self.pairs if hand is None or r[2] == hand]
+        if not rows:
+            hands = ", ".join(sorted({r[2] for r in self.pairs}))
+            raise UserError(f"{name} has no rows for hand {hand} (it has: {hands})")
+        return [(d, [load_demonstration(d, h).object.id, *objects], h) for d, objects, h in rows]
+
 
 def available_protocols() -> list[str]:
     """The bundled protocols' names (models/protocols/*.yaml)."""
@@ -242,7 +252,7 @@ def run_trial_detailed(
     it), "points", "normals" (the cloud the planner saw; None for the baseline), "plan" (PlanResult or
     None), "refined" (Refined), "execution_s" (the simulated plan's length, 0 when nothing was
     executed), "physics" (the judge's draw)}."""
-    model = load_object(object_id, **scenario.user_mesh.options())
+    model = load_object(object_id, **scenario.user_mesh.options(), simulation=scenario.simulation)
     if split is None:
         split = "training" if model.id == demo.object.id else "novel"
     rest, yaw, rng = _placement(model, seed, rest_poses_of(model, demo, split))
@@ -356,12 +366,13 @@ def run_trial_detailed(
     return trial, detail
 
 
-def check_objects(object_ids, user_mesh=None) -> dict:
+def check_objects(object_ids, user_mesh=None, simulation=None) -> dict:
     """Loads (and so checks) every object before the first trial, user meshes as `user_mesh`
-    (pipeline.objects.UserMeshConfig) says; returns {id: ObjectModel}. A bad one raises UserError
-    at once, not an hour in."""
+    (pipeline.objects.UserMeshConfig) says, their resting poses checked with `simulation`'s settings
+    (pipeline.scene.SimulationConfig; None: the defaults); returns {id: ObjectModel}. A bad one
+    raises UserError at once, not an hour in."""
     options = (user_mesh or UserMeshConfig()).options()
-    return {o: load_object(o, **options) for o in object_ids}
+    return {o: load_object(o, **options, simulation=simulation) for o in object_ids}
 
 
 def run_trials(
@@ -392,7 +403,7 @@ def run_trials(
     pairs = [(p[0], p[1], p[2] if len(p) > 2 else scenario.hand) for p in pairs]
     scenarios = {h: dataclasses.replace(scenario, hand=h) for _, _, h in pairs}
     demos = {(h, name): load_demonstration(name, h) for name, _, h in pairs}
-    models = check_objects({o for _, objects, _ in pairs for o in objects}, scenario.user_mesh)
+    models = check_objects({o for _, objects, _ in pairs for o in objects}, scenario.user_mesh, scenario.simulation)
 
     def splits(demo, o):
         if models[o].id != demo.object.id:

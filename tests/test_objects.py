@@ -273,3 +273,36 @@ def test_a_scan_with_holes_becomes_a_solid_and_a_cup_stays_open():
     cup.remove_unreferenced_vertices()
     walls = make_watertight(cup)
     assert walls.is_watertight and walls.volume < 0.4 * outer.volume
+
+
+def test_the_resting_pose_check_runs_with_the_simulation_it_is_given_and_the_cache_keys_on_it(
+    tmp_path, cache, monkeypatch
+):
+    """A user's physics reaches the resting poses' check (not the default scenario's), and a
+    different setting is a different cache entry, never the other's result."""
+    import json
+
+    from pipeline.objects import loading
+    from pipeline.scene import SimulationConfig
+
+    seen = []
+    check = loading.verify_rest_poses
+
+    def spy(model, candidates, simulation, **kw):  # the real check, its settings noted
+        seen.append(simulation)
+        return check(model, candidates, simulation, **kw)
+
+    monkeypatch.setattr(loading, "verify_rest_poses", spy)
+
+    path = tmp_path / "block.stl"
+    trimesh.creation.box([0.06, 0.04, 0.03]).export(path)
+    default = load_object(str(path))
+    slippery = SimulationConfig(table_friction=0.2, object_friction=0.3)
+    other = load_object(str(path), simulation=slippery)
+    assert default.sdf_path.parent != other.sdf_path.parent
+    assert [s.table_friction for s in seen] == [SimulationConfig().table_friction, 0.2]
+    assert load_object(str(path)).sdf_path == default.sdf_path  # the default's entry is reused
+    assert len(seen) == 2
+    for model in (default, other):
+        report = json.loads((model.sdf_path.parent / "meta.json").read_text())["rest_check"]
+        assert report and all(r["stable"] for r in report[: len(model.rest_poses)])
