@@ -3,7 +3,8 @@
 The winning candidates of the optimisation are walked down in rank; the first whose pre-grasp,
 approach and grasp are collision-free (within a small tolerance at the grasp, where hand and object
 touch by design) and reachable by the arm, with a collision-free path from home, is chosen. Each
-rejected candidate records why.
+rejected candidate records why. A given motion (a demonstration's, the scripted grasp's) gets its arm
+knots here too (plan_motion), through the same knot builder (pipeline.trajectory.grasp_plan).
 """
 
 import dataclasses
