@@ -32,6 +32,10 @@ class EvaluationConfig:
     grip_force_n: float = 1.0
     # The object moved more than this (m) before the squeeze: "pushed away".
     pushed_away_m: float = 0.02
+    # The object's frame this far below the table top (m) before the hold ended: it left the table
+    # (the world has no floor, so it would fall on for the rest of the trial): "knocked off the
+    # table", the trial ends there and its lift is where the object was then.
+    off_table_m: float = 0.1
     # The disturbance test after the hold: a force of disturbance_accel * mass (N) along +x, -x, +y,
     # -y, +z, -z in turn, disturbance_s each; survived when the object moved less than
     # disturbance_max_m over it. 0 s: no test.
@@ -72,14 +76,17 @@ def failure_mode(
     fingers_touching: int,
     gripping: int,
     pushed_m: float,
+    off_table: bool = False,
 ) -> str | None:
     """Returns None for a success, else the name of what went wrong.
 
     lift_m: the object's height above its start after the hold; lifted_m: at the end of the lift
     (None if the execution did not get there); fingers_touching: fingers touching it at the end;
     gripping: fingers pressing it with at least grip_force_n after the squeeze; pushed_m: how far it
-    moved before the squeeze.
+    moved before the squeeze; off_table: it fell off the table before the hold ended.
     """
+    if off_table:
+        return "knocked off the table"
     if lift_m >= config.success_height_m and fingers_touching >= config.min_fingers:
         return None
     if gripping < config.min_fingers:

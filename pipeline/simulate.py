@@ -226,6 +226,7 @@ def execute_plan(
     )
     lifted_z = lift = forces = None
     fingers, stopped = [], []
+    off_table = False
 
     def near(a, b):
         return abs(a - b) < 1e-6
@@ -241,6 +242,11 @@ def execute_plan(
             on_sample(float(t), plant, plant_context)
         X_now = plant.EvalBodyPoseInWorld(plant_context, body).GetAsMatrix4()
         z = float(X_now[2, 3] - z0)
+        if lift is None and X_now[2, 3] < -judge.off_table_m:
+            # Off the table before the hold ended: nothing can lift it now, and with no floor it
+            # would fall on; the trial ends here, its lift where the object is.
+            off_table, lift = True, z
+            break
         for name, mark in (("close", t_close), ("squeeze", t_squeeze), ("end", t_end)):
             if t >= mark - 1e-6 and name not in poses:
                 poses[name] = X_now
@@ -276,9 +282,9 @@ def execute_plan(
     gripping = sum(1 for f in forces.values() if f >= judge.grip_force_n)
     pushed = pose_change(X_WO0, poses.get("squeeze", X_WO0))[0]
     moved_m, moved_deg = pose_change(poses.get("close", X_WO0), poses.get("squeeze", X_WO0))
-    mode = failure_mode(judge, lift, lifted_z, len(fingers), gripping, pushed)
+    mode = failure_mode(judge, lift, lifted_z, len(fingers), gripping, pushed, off_table)
     disturbance_m = survived = None
-    if t_disturb > t_end:
+    if t_disturb > t_end and "end" in poses:
         # A push the simulation did not get to (the object was lost before it) counts as lost.
         last = poses.get(f"push{len(DISTURBANCE_DIRECTIONS)}")
         marks = [poses["end"]] + [poses.get(f"push{k}", X_now) for k in range(1, len(DISTURBANCE_DIRECTIONS) + 1)]

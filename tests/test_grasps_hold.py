@@ -47,6 +47,7 @@ def test_failure_modes_name_what_happened():
     assert failure_mode(j, 0.0, 0.0, 0, 0, 0.05) == "pushed away"
     assert failure_mode(j, 0.02, 0.03, 1, 3, 0.0) == "slipped in lift"
     assert failure_mode(j, 0.01, 0.24, 0, 3, 0.0) == "dropped in hold"
+    assert failure_mode(j, -0.3, None, 0, 0, 0.0, off_table=True) == "knocked off the table"
     # Lifted high enough but held by one finger only: not a success.
     assert failure_mode(j, 0.25, 0.25, 1, 2, 0.0) is not None
 
