@@ -61,7 +61,9 @@ class OptimiseConfig:
     # thin object between the fingers (a 3 cm tube leaves a millimetre at the demonstrated one, less
     # than the localisation error); narrower ones under a low object, down to 0 (the hand arrives at
     # its contact configuration).
-    arrival_openings: list[float] = dataclasses.field(default_factory=lambda: [1.0, 1.5, 2.0, 0.75, 0.5, 0.25, 0.0])
+    arrival_openings: list[float] = dataclasses.field(
+        default_factory=lambda: [1.0, 1.5, 2.0, 0.75, 0.5, 0.25, 0.15, 0.1, 0.05, 0.0]
+    )
     # The closing fingers sweep from the arrival opening to the contact configuration along a line in
     # joint space; a fingertip's arc can dip below both ends (measured: a DLR Hand II index, arriving
     # at 1.5 of the opening for a low pinch, touched the table halfway and stopped there, 0 N on the

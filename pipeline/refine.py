@@ -51,7 +51,7 @@ class RefineConfig:
     # while the open hand collides, after the candidate's own (the optimiser's choice: no link below
     # the table, clear of the object as its probes see it): wider, then narrower, down to arriving
     # at the contact configuration itself (0).
-    openings: list[float] = dataclasses.field(default_factory=lambda: [1.0, 1.5, 2.0, 0.5, 0.0])
+    openings: list[float] = dataclasses.field(default_factory=lambda: [1.0, 1.5, 2.0, 0.5, 0.25, 0.1, 0.0])
     # Random restarts of each inverse-kinematics solve after the seeded one (they cost time only when a
     # solve fails: at 2, lift poses the arm reaches from elsewhere were refused as unreachable).
     ik_restarts: int = 5
@@ -246,14 +246,18 @@ def refine(
         # A hand opened as wide as the demonstration's may not fit where this grasp is (fingers
         # through the table under a low object): then it arrives less open.
         openings = [first, *(o for o in cfg.openings if abs(o - first) > 1e-9)]
+        reason = None
         for opening in openings:
             q_arrive = kin.clamp((q + opening * (q_open - q))[None])[0]
             plan, why = _motion_for(workcell, cfg, motion, X_WH, q, X_pre, q_arrive, fingers, rng)
+            # The candidate's own opening says why it failed; the others are fallbacks (wider ones
+            # fail in the table under a low object, and their reason would hide the first).
+            reason = reason or why
             if plan is not None or not why.startswith("collision (hand-"):
                 break
         if plan is not None:
             return Refined(rank, plan, np.asarray(X_WH), rejected, time.perf_counter() - t0, float(opening))
-        rejected.append((rank, why))
+        rejected.append((rank, reason))
     return Refined(None, None, None, rejected, time.perf_counter() - t0)
 
 
