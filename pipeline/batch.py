@@ -33,6 +33,7 @@ from pipeline.errors import UserError
 from pipeline.evaluate import run_trial
 from pipeline.files import write_text_atomically
 from pipeline.learn import learn
+from pipeline.library import AUTO, learn_library
 from pipeline.random_objects import write_random_objects
 from pipeline.scenario import load_scenario
 
@@ -63,6 +64,8 @@ COLUMNS = (
     ("verify_s", "float64"),
     ("verified", "bool_"),
     ("disturbances_survived", "int64"),
+    # With --demo auto (the hand's whole library): the demonstration whose grasp was executed.
+    ("chosen_demo", "string"),
     ("worker_pid", "int64"),
     ("worker_node", "string"),
     # The worker process's peak resident memory so far, MiB (getrusage's ru_maxrss).
@@ -187,13 +190,17 @@ def _one_line(e: BaseException) -> str:
 
 
 def run_object(scenario_yaml: str, learned, demo, object_id: str, seed: int, partial: bool) -> dict:
-    """One object's transfer trial (the body of a Ray task): a result row. An exception of the
-    pipeline is caught into the row's `error`; only the death of the process escapes."""
+    """One object's transfer trial (the body of a Ray task): a result row. learned: a LearnedModel,
+    or a library's [LibraryModel] (demo None). An exception of the pipeline is caught into the row's
+    `error`; only the death of the process escapes."""
     t0 = time.perf_counter()
-    row = {"object": object_id, "demo": demo.name, "hand": learned.hand_id, "seed": seed, "partial": partial}
+    library = learned if demo is None else None
+    row = {"object": object_id, "demo": _demo_name(demo), "hand": _hand_of(learned), "seed": seed, "partial": partial}
     try:
         scenario = load_scenario(text=scenario_yaml)
-        t = run_trial(scenario, learned, demo, object_id, seed, "transfer", partial=partial)
+        t = run_trial(
+            scenario, None if library else learned, demo, object_id, seed, "transfer", partial=partial, library=library
+        )
         row.update(
             success=bool(t.success),
             failure_mode=t.failure_mode,
@@ -209,6 +216,7 @@ def run_object(scenario_yaml: str, learned, demo, object_id: str, seed: int, par
             verify_s=float(t.verify_s),
             verified=t.verified,
             disturbances_survived=t.disturbances_survived,
+            chosen_demo=t.chosen_demo,
         )
     except Exception as e:  # noqa: BLE001 - a batch records every failure of an object and goes on
         row.update(success=False, failure_mode="error", error=_one_line(e))
@@ -219,6 +227,14 @@ def run_object(scenario_yaml: str, learned, demo, object_id: str, seed: int, par
         task_s=time.perf_counter() - t0,
     )
     return row
+
+
+def _demo_name(demo) -> str:
+    return AUTO if demo is None else demo.name
+
+
+def _hand_of(learned) -> str:
+    return learned[0].learned.hand_id if isinstance(learned, list) else learned.hand_id
 
 
 # Process titles of the agents a local Ray starts beside its raylet. When the driver is killed
@@ -373,8 +389,11 @@ def run_batch(
     if not todo:
         return summary
     say(f"batch: learning {demo_name} ({len(todo)} of {len(objects)} objects to run)")
-    demo = load_demonstration(demo_name, scenario.hand)
-    learned = learn(demo, scenario, partial=False)
+    if demo_name == AUTO:
+        demo, learned = None, learn_library(scenario.hand, scenario)
+    else:
+        demo = load_demonstration(demo_name, scenario.hand)
+        learned = learn(demo, scenario, partial=False)
     say("batch: starting Ray" if address is None else f"batch: connecting to Ray at {address}")
     t_ray = time.perf_counter()
     ray = start_ray(address, workers)
@@ -407,7 +426,7 @@ def run_batch(
                 try:
                     row = ray.get(ref)
                 except Exception as e:  # noqa: BLE001 - the worker died (twice) or Ray failed the task
-                    row = {"object": obj, "demo": demo.name, "hand": learned.hand_id, "seed": seed}
+                    row = {"object": obj, "demo": _demo_name(demo), "hand": _hand_of(learned), "seed": seed}
                     row.update(success=False, failure_mode="error", error=_one_line(e))
                     row.update(partial=partial)
                 row["finished_at"] = time.time()

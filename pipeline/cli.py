@@ -33,6 +33,7 @@ from pipeline.files import check_writable, write_text_atomically
 from pipeline.hand import available, load_hand
 from pipeline.kinematics import benchmark_fk
 from pipeline.learn import learn, load, save
+from pipeline.library import AUTO, learn_library, library_to_json, plan_library
 from pipeline.meshcat_server import start_meshcat
 from pipeline.objects import bundled_ids, describe, load_object, ycb_urls
 from pipeline.plan import object_pose, plan, to_json
@@ -329,12 +330,15 @@ def cmd_plan(args) -> int:
         raise UserError("plan needs --object OBJ or --cloud FILE (one of them)")
     rng = np.random.default_rng(seed)
     # The object (or the cloud) is checked before the model is learned, so bad input fails fast.
+    p = n = obj = None
     if args.cloud:
         p, n = load_cloud(args.cloud)
         X_WO = np.eye(4)
     else:
         obj = load_object(args.object, **scenario.user_mesh.options(), simulation=scenario.simulation)
         X_WO = object_pose(obj, scenario.planning)
+    if not args.model and args.demo in (None, AUTO):
+        return _plan_library(args, scenario, obj if not args.cloud else None, X_WO, p, n, rng, seed)
     if args.model:
         learned = load(Path(args.model))
     else:
@@ -365,6 +369,33 @@ def cmd_plan(args) -> int:
             p_WH = np.asarray(c["X_WH"])[:3, 3]
             where = np.round(p_WH, 3).tolist()
             print(f"  #{c['rank']:<3} score {c['score']:8.2f}  members {c['members']:<4} wrist at {where}")
+        print(f"wrote {args.out}")
+    return 0
+
+
+def _plan_library(args, scenario, obj, X_WO, p, n, rng, seed) -> int:
+    """`plan` with the hand's whole library: one ranked list across grasp types."""
+    models = learn_library(scenario.hand, scenario, partial=args.train_partial)
+    hand = load_hand(scenario.hand)
+    if obj is not None:
+        p, n = perceive(obj, X_WO, rng, args.partial, scenario.sensing, scenario.planning.cloud_spacing)
+    result = plan_library(models, p, n, scenario, rng, progress=bar(args.quiet))
+    meta = {"object": args.object or args.cloud, "demo": AUTO, "hand": hand.id, "seed": seed, "X_WO": X_WO.tolist()}
+    doc = library_to_json(result, hand, meta)
+    write_text_atomically(Path(args.out), json.dumps(doc, indent=1) + "\n")
+    if not args.quiet:
+        total = sum(v for k, v in result.timings.items())
+        print(
+            f"library of {hand.id} ({len(models)} demonstrations) on {args.object or args.cloud}: "
+            f"{len(result.ranking)} clusters in {total:.1f} s"
+        )
+        print("\n".join(result.explain()))
+        for c in doc["clusters"][:10]:
+            where = np.round(np.asarray(c["X_WH"])[:3, 3], 3).tolist()
+            print(
+                f"  #{c['rank']:<3} {c['demo']:<28} normalised {c['normalised_score']:7.2f}  "
+                f"tier {c['tier']}  wrist at {where}"
+            )
         print(f"wrote {args.out}")
     return 0
 
@@ -456,6 +487,8 @@ def _print_progress(quiet: bool):
         if quiet:
             return
         verdict = "LIFTED" if t.success else f"FAILED ({t.failure_mode})"
+        if t.chosen_demo:
+            verdict += f" with {t.chosen_demo}"
         rate = done / max(time.perf_counter() - t0, 1e-9) * 60
         print(
             f"[{done:>3}/{total}] {t.demo} -> {t.object} ({t.split}, {t.method}, seed {t.seed}): {verdict}, "
@@ -484,7 +517,7 @@ def cmd_inspect(args) -> int:
     scenario = _scenario(args)
     if args.html:
         check_writable(Path(args.html), "--html")
-    demo = load_demonstration(args.demo, scenario.hand)
+    demo = AUTO if args.demo == AUTO else load_demonstration(args.demo, scenario.hand)
     check_objects([args.object], scenario.user_mesh, scenario.simulation)
     logging.getLogger("drake").setLevel(logging.WARNING)
     meshcat = start_meshcat(args.port)
@@ -499,8 +532,11 @@ def cmd_inspect(args) -> int:
     t = result.trial
     if not args.quiet:
         verdict = "LIFTED" if t.success else f"FAILED ({t.failure_mode})"
+        if t.chosen_demo:
+            verdict += f" with {t.chosen_demo}"
         print(
-            f"{demo.name} -> {args.object}: {verdict}, lift {t.lift_m:.3f} m; {result.clusters} clusters drawn; "
+            f"{getattr(demo, 'name', AUTO)} -> {args.object}: {verdict}, lift {t.lift_m:.3f} m; "
+            f"{result.clusters} clusters drawn; "
             f"the animation: the execution {result.replay_s:.1f} s, then one cluster per {result.step_s:.1f} s"
         )
     if args.html:
@@ -528,11 +564,12 @@ def cmd_demo(args) -> int:
         print(
             f"learn, transfer to a novel object, refine, simulate ({scenario.hand}): "
             + "; ".join(f"{d} -> {', '.join(o)}" for d, o in pairs)
+            + ("; the transfers planned with the hand's whole library" if args.demo == AUTO else "")
         )
     t0 = time.perf_counter()
     trials = run_trials(
         scenario, pairs, seeds=1, methods=("transfer", "baseline"), out=None if args.no_html else out,
-        progress=_print_progress(args.quiet), first_seed=args.seed,
+        progress=_print_progress(args.quiet), first_seed=args.seed, library=args.demo == AUTO,
     )  # fmt: skip
     _write_trials(out / "demo.json", trials)
     if not args.quiet:
@@ -556,6 +593,8 @@ def cmd_evaluate(args) -> int:
         pairs = protocol.trial_pairs(None if args.hand is None else scenario.hand, args.protocol)
         partial, train_partial = partial or protocol.partial, train_partial or protocol.train_partial
         other_poses = protocol.other_poses
+        if args.demo not in (None, AUTO):
+            raise UserError(f"--protocol names each row's demonstration; --demo goes with it only as {AUTO}")
     else:
         if not args.demo or not args.object:
             raise UserError("evaluate needs --demo and --object, or --protocol " + "|".join(available_protocols()))
@@ -587,7 +626,7 @@ def cmd_evaluate(args) -> int:
 
     trials = run_trials(
         scenario, pairs, args.seeds, methods, noise, progress=progress,
-        partial=partial, train_partial=train_partial, other_poses=other_poses,
+        partial=partial, train_partial=train_partial, other_poses=other_poses, library=args.demo == AUTO,
     )  # fmt: skip
     if to_file:
         _write_trials(Path(args.json), trials)
@@ -607,7 +646,8 @@ def cmd_batch(args) -> int:
     if args.address and args.workers:
         raise UserError("--workers sizes the local Ray; a cluster given by --address has its own")
     objects = find_objects(args.objects)
-    load_demonstration(args.demo, scenario.hand)  # a bad demonstration fails here, before Ray starts
+    if args.demo != AUTO:
+        load_demonstration(args.demo, scenario.hand)  # a bad demonstration fails here, before Ray starts
     logging.getLogger("drake").setLevel(logging.WARNING)
 
     bar = None if args.quiet else ProgressBar()
@@ -715,6 +755,11 @@ def build_parser() -> argparse.ArgumentParser:
         "scenario's, dlr_hit_2)",
     )
     p.add_argument("--no-html", action="store_true", help="do not record Meshcat replays")
+    p.add_argument(
+        "--demo", choices=[AUTO],
+        help="auto: plan each transfer with the hand's whole library instead of its row's demonstration "
+        "(the baseline still replays the row's)",
+    )  # fmt: skip
     p.set_defaults(func=cmd_demo)
 
     p = sub.add_parser(
@@ -731,7 +776,11 @@ def build_parser() -> argparse.ArgumentParser:
         help="trials of a learned grasp on objects, planned, refined and simulated",
         parents=_parents("scenario", "hand", "verify", "user_mesh"),
     )
-    p.add_argument("--demo", help="demonstration name (or grasp type, or file)")
+    p.add_argument(
+        "--demo",
+        help="demonstration name (or grasp type, or file); auto: plan with the hand's whole library (with "
+        "--protocol: in place of each row's demonstration, which still places the object)",
+    )
     p.add_argument("--object", nargs="+", help="objects: bundled ids, package:// URLs or mesh files")
     p.add_argument(
         "--protocol",
@@ -756,7 +805,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="transfer a grasp to every object of a folder or pattern, on Ray (resumable)",
         parents=_parents("scenario", "hand", "quiet", "verify", "user_mesh"),
     )
-    p.add_argument("--demo", required=True, help="demonstration name (or grasp type, or file)")
+    p.add_argument("--demo", required=True, help="demonstration name (or grasp type, or file); auto: the whole library")
     p.add_argument("--objects", required=True, metavar="DIR_OR_GLOB", help="a folder of object files, or a pattern")
     p.add_argument("--out", required=True, help="folder; results are Parquet files under OUT/results/")
     p.add_argument("--address", help="an existing Ray cluster (default: start one here, on 127.0.0.1)")
@@ -828,8 +877,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="plan grasps of a learned grasp on a novel object (ranked clusters)",
         parents=_parents("scenario", "hand", "quiet", "user_mesh"),
     )
-    src = p.add_mutually_exclusive_group(required=True)
-    src.add_argument("--demo", help="learn from this demonstration first")
+    src = p.add_mutually_exclusive_group()
+    src.add_argument(
+        "--demo",
+        help="learn from this demonstration first; auto (the default without --model): plan with every "
+        "demonstration of the hand's library and rank their grasps together",
+    )
     src.add_argument("--model", help="a learned model folder (grasp-transfer learn)")
     p.add_argument("--object", help="bundled id, package:// URL or mesh file")
     p.add_argument("--cloud", help="plan on a cloud file instead (.ply, .pcd, .npy; metres, world frame)")
@@ -845,7 +898,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="draw every stage of one transfer in Meshcat (live, or a standalone page)",
         parents=_parents("scenario", "hand", "quiet", "user_mesh"),
     )
-    p.add_argument("--demo", required=True, help="demonstration name or file")
+    p.add_argument("--demo", required=True, help="demonstration name or file; auto: the hand's whole library")
     p.add_argument("--object", required=True, help="bundled id, package:// URL or mesh file")
     p.add_argument("--seed", type=SEED, help="the trial's seed (resting pose, turn, planner); default: the scenario's")
     p.add_argument("--partial", action="store_true", help="plan on two simulated depth views of the object")

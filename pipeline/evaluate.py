@@ -27,6 +27,7 @@ from pipeline.errors import UserError
 from pipeline.files import write_text_atomically
 from pipeline.judge import draw_physics
 from pipeline.learn import learn
+from pipeline.library import AUTO, learn_library, plan_library
 from pipeline.meshcat_server import start_meshcat
 from pipeline.objects import UserMeshConfig, load_object
 from pipeline.paths import models_dir
@@ -154,6 +155,12 @@ class Trial:
     # perceived object (None: not verified).
     verify_s: float = 0.0
     verified: bool | None = None
+    # Planning with the hand's whole library (--demo auto): the demonstration whose grasp was
+    # executed, each library demonstration's best {name: [normalised score, rank tier]}
+    # (pipeline.library), and why the executed one was chosen. None otherwise.
+    chosen_demo: str | None = None
+    type_scores: dict | None = None
+    choice: str | None = None
 
     # The Meshcat replay written for this trial (run_trials' `out`), None when none was.
     replay: str | None = None
@@ -231,6 +238,7 @@ def run_trial(
     meshcat=None,
     partial: bool = False,
     split: str | None = None,
+    library: list | None = None,
 ) -> Trial:
     """One trial of a learned grasp on an object (bundled id, package:// URL or mesh file).
 
@@ -238,23 +246,25 @@ def run_trial(
     partial: the planner and the refinement's collision queries see only the cloud of two simulated
     depth views (pipeline.sensing), never the true mesh; only the physics uses the true object.
     split: for the demonstration's own object, "training" (its demonstrated resting pose, the
-    default) or "training, other poses"."""
+    default) or "training, other poses". library: plan with these pipeline.library.LibraryModels
+    (the hand's whole library) instead of `learned`; `demo` (None: none) then only places the object
+    and names the split, as it does for the baseline."""
     return run_trial_detailed(
-        scenario, learned, demo, object_id, seed, method, pose_noise, meshcat, partial, split=split
+        scenario, learned, demo, object_id, seed, method, pose_noise, meshcat, partial, split=split, library=library
     )[0]
 
 
 def run_trial_detailed(
     scenario, learned, demo, object_id, seed, method="transfer", pose_noise=None, meshcat=None, partial=False,
-    progress=None, split=None,
+    progress=None, split=None, library=None,
 ) -> tuple[Trial, dict]:  # fmt: skip
     """run_trial, and what its stages made: {"X_WO" (the true pose), "X_seen" (where the planner saw
-    it), "points", "normals" (the cloud the planner saw; None for the baseline), "plan" (PlanResult or
-    None), "refined" (Refined), "execution_s" (the simulated plan's length, 0 when nothing was
-    executed), "physics" (the judge's draw)}."""
+    it), "points", "normals" (the cloud the planner saw; None for the baseline), "plan" (PlanResult,
+    a library's LibraryPlan, or None), "refined" (Refined), "execution_s" (the simulated plan's
+    length, 0 when nothing was executed), "physics" (the judge's draw)}."""
     model = load_object(object_id, **scenario.user_mesh.options(), simulation=scenario.simulation)
     if split is None:
-        split = "training" if model.id == demo.object.id else "novel"
+        split = "training" if demo is not None and model.id == demo.object.id else "novel"
     rest, yaw, rng = _placement(model, seed, rest_poses_of(model, demo, split))
     cfg = scenario.planning
     judge = scenario.evaluation
@@ -263,21 +273,31 @@ def run_trial_detailed(
     # The judge's physics come from a stream of their own: the planner's draws never depend on them.
     physics = draw_physics(judge, np.random.default_rng([seed, 0x6A7564]))
     # The object stands where the demonstration's stood (within the arm's reach for that grasp type).
-    placed = dataclasses.replace(cfg, object_xy=list(demo.object.xy), object_rest_pose=rest, object_yaw_deg=yaw)
+    xy = list(demo.object.xy) if demo is not None else list(cfg.object_xy)
+    placed = dataclasses.replace(cfg, object_xy=xy, object_rest_pose=rest, object_yaw_deg=yaw)
     X_WO = object_pose(model, placed)
-    kin, _ = hand_setup(learned.hand_id)
+    hand_id = library[0].learned.hand_id if library else learned.hand_id
+    kin, _ = hand_setup(hand_id)
     t0 = time.perf_counter()
     p = n = result = None
     # Where the robot perceives the object: everything before execution sees it there.
     X_seen = _pose_noise(rng, *pose_noise, _bbox_centre(model, X_WO)) @ X_WO
-    if method == "transfer":
+    if method == "transfer" and library:
+        p, n = perceive(model, X_seen, rng, partial, scenario.sensing, cfg.cloud_spacing)
+        result = plan_library(library, p, n, scenario, rng, progress)
+        candidates = result.candidates()
+        grid = result.grid
+    elif method == "transfer":
         p, n = perceive(model, X_seen, rng, partial, scenario.sensing, cfg.cloud_spacing)
         result = plan(learned, p, n, scenario, rng, progress)
         candidates = [
             (result.X_WH[c["representative"]], result.q[c["representative"]], result.openings[c["representative"]])
             for c in result.clusters
         ]
+        grid = result.problem.scorer.grid
     elif method == "baseline":
+        if demo is None:
+            raise UserError("the baseline replays a demonstration: it needs one (not --demo auto)")
         demo_model = load_object(demo.object.id)
         _, X_WO_demo = place_frames(demo, demo_model)
         X_WH = pose_matrix(demo.point("h_g").X_WH).copy()
@@ -301,7 +321,7 @@ def run_trial_detailed(
         t0 = time.perf_counter()
         first, current, tried = refined, refined, 0
         rejected = list(refined.rejected)
-        with Verifier(scenario, result.problem.scorer.grid, p, partial, rng) as verifier:
+        with Verifier(scenario, grid, p, partial, rng) as verifier:
             while current.plan is not None and tried < verify_cfg.candidates:
                 tried += 1
                 if verifier.holds(current.plan):
@@ -317,8 +337,8 @@ def run_trial_detailed(
         verify_s = time.perf_counter() - t0
     base = dict(
         object=object_id,
-        demo=demo.name,
-        hand=learned.hand_id,
+        demo=demo.name if demo is not None else AUTO,
+        hand=hand_id,
         split=split,
         seed=seed,
         method=method,
@@ -333,6 +353,8 @@ def run_trial_detailed(
         verify_s=verify_s,
         verified=verified,
     )
+    if library and method == "transfer":
+        base["type_scores"] = {d: [round(g.normalised, 3), g.tier] for d, g in result.best_by_type().items()}
     detail = {
         "X_WO": X_WO, "X_seen": X_seen, "points": p, "normals": n, "plan": result, "refined": refined,
         "execution_s": 0.0, "physics": physics,
@@ -344,8 +366,14 @@ def run_trial_detailed(
     )
     detail["execution_s"] = refined.plan.duration
     r = execution.result
-    hold = result.holdability if result is not None else None
-    if hold is not None and refined.cluster < len(hold.holds):
+    if library and method == "transfer":
+        chosen = result.ranking[refined.cluster]
+        base["chosen_demo"] = chosen.demo
+        base["choice"] = result.reason(refined.cluster)
+        if chosen.hold_margin is not None:
+            base["hold_margin"] = round(chosen.hold_margin, 3)
+            base["predicted_fingers"] = list(chosen.predicted_fingers)
+    elif (hold := result.holdability if result is not None else None) is not None and refined.cluster < len(hold.holds):
         base["hold_margin"] = round(float(hold.margin[refined.cluster]), 3)
         base["predicted_fingers"] = list(hold.reached[refined.cluster])
     trial = Trial(
@@ -387,6 +415,7 @@ def run_trials(
     train_partial=False,
     other_poses: bool = False,
     first_seed: int = 0,
+    library: bool = False,
 ):
     """Runs every (demonstration, object) pair over `seeds` seeds (first_seed, first_seed + 1, ...)
     and `methods`; returns the Trials.
@@ -398,15 +427,18 @@ def run_trials(
     called with (done, total, trial) after each trial. partial: the planner sees two depth views of
     each object (pipeline.sensing); train_partial: the models are learned from two depth views of
     the demonstration's object too. other_poses: the demonstration's object is also tried in its
-    other resting poses, a row of its own ("training, other poses").
+    other resting poses, a row of its own ("training, other poses"). library: every transfer trial
+    plans with its hand's whole library (pipeline.library) instead of the pair's demonstration, which
+    still places the object and names the split; a pair whose demonstration is "auto" has none (the
+    object stands at the scenario's planning.object_xy, in any resting pose, a novel trial).
     """
     pairs = [(p[0], p[1], p[2] if len(p) > 2 else scenario.hand) for p in pairs]
     scenarios = {h: dataclasses.replace(scenario, hand=h) for _, _, h in pairs}
-    demos = {(h, name): load_demonstration(name, h) for name, _, h in pairs}
+    demos = {(h, name): None if name == AUTO else load_demonstration(name, h) for name, _, h in pairs}
     models = check_objects({o for _, objects, _ in pairs for o in objects}, scenario.user_mesh, scenario.simulation)
 
     def splits(demo, o):
-        if models[o].id != demo.object.id:
+        if demo is None or models[o].id != demo.object.id:
             return ["novel"]
         more = other_poses and len(models[o].rest_poses) > 1
         return ["training", "training, other poses"] if more else ["training"]
@@ -419,7 +451,7 @@ def run_trials(
         for m in methods
         for s in range(first_seed, first_seed + seeds)
     ]
-    learned = {}
+    learned, libraries = {}, {}
     trials = []
     meshcat = None
     if out is not None:
@@ -427,17 +459,24 @@ def run_trials(
     several_hands = len(scenarios) > 1
     for k, (h, d, o, sp, s, m) in enumerate(jobs):
         demo = demos[h, d]
-        if (h, d) not in learned:
+        with_library = library or demo is None
+        if with_library and h not in libraries:
+            libraries[h] = learn_library(h, scenarios[h], partial=train_partial)
+        if not with_library and (h, d) not in learned:
             learned[h, d] = learn(demo, scenarios[h], partial=train_partial)
         if meshcat is not None:
             meshcat.Delete()
         try:
             viewer = meshcat if m == "transfer" else None
-            t = run_trial(scenarios[h], learned[h, d], demo, o, s, m, pose_noise, viewer, partial, split=sp)
+            t = run_trial(
+                scenarios[h], learned.get((h, d)), demo, o, s, m, pose_noise, viewer, partial, split=sp,
+                library=libraries.get(h) if with_library else None,
+            )  # fmt: skip
         except (UserError, ValueError, RuntimeError) as e:
             # A trial that raises is recorded as failed, with its error, and the run goes on.
             error = f"{type(e).__name__}: {e}"
-            t = Trial(o, demo.name, sp, s, m, False, "error", 0.0, 0.0, 0.0, 0.0, -1, 0.0, error=error, hand=h)
+            name = demo.name if demo is not None else AUTO
+            t = Trial(o, name, sp, s, m, False, "error", 0.0, 0.0, 0.0, 0.0, -1, 0.0, error=error, hand=h)
         if out is not None and t.html is not None:
             name = f"{h}__{d}" if several_hands else d
             tag = "" if sp != "training, other poses" else "__other_pose"

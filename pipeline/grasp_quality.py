@@ -218,11 +218,17 @@ def assess(
     return Holdability(contacts, reached, cap, needed, holds)
 
 
+def tiers(holdability: Holdability, reach_needed: int, clear: np.ndarray | None = None) -> np.ndarray:
+    """(n,) the rank tier of each assessed candidate: 0 holds (at least reach_needed of its closing
+    fingers reaching the surface) and arrives clear of the object, 1 holds, 2 arrives clear, 3 the
+    rest."""
+    holds = holdability.holds & np.array([len(r) >= reach_needed for r in holdability.reached], bool)
+    clear = np.ones(len(holds), bool) if clear is None else np.asarray(clear, bool)
+    return np.where(holds & clear, 0, np.where(holds, 1, np.where(clear, 2, 3)))
+
+
 def rank(scores: np.ndarray, holdability: Holdability, reach_needed: int, clear: np.ndarray | None = None):
     """Indices of the assessed candidates: first those that hold (and whose closing fingers reach the
     surface, at least reach_needed of them) and whose hand arrives clear of the object, then those
-    that hold, then those that arrive clear, then the rest; each group best score first."""
-    holds = holdability.holds & np.array([len(r) >= reach_needed for r in holdability.reached])
-    clear = np.ones(len(scores), bool) if clear is None else np.asarray(clear, bool)
-    tier = np.where(holds & clear, 0, np.where(holds, 1, np.where(clear, 2, 3)))
-    return np.lexsort((-scores, tier))
+    that hold, then those that arrive clear, then the rest (tiers); each group best score first."""
+    return np.lexsort((-scores, tiers(holdability, reach_needed, clear)))

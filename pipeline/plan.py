@@ -86,13 +86,18 @@ def make_problem(learned, features, query: dict, config: PlanConfig, rng: np.ran
     )
 
 
-def plan(learned, points: np.ndarray, normals: np.ndarray, scenario, rng: np.random.Generator, progress=None):
+def plan(
+    learned, points: np.ndarray, normals: np.ndarray, scenario, rng: np.random.Generator, progress=None,
+    features=None,
+):  # fmt: skip
     """Plans grasps of a learned model on an object's cloud (points, normals in world, (m, 3));
-    returns a PlanResult. progress: a pipeline.progress.ProgressBar (or None) for the long stages."""
+    returns a PlanResult. progress: a pipeline.progress.ProgressBar (or None) for the long stages.
+    features: the cloud's SurfaceFeatures when already computed (a library's plans share them)."""
     cfg = scenario.planning
     t = {}
     t0 = time.perf_counter()
-    features = compute_features(points, normals, scenario.learning.features)
+    if features is None:
+        features = compute_features(points, normals, scenario.learning.features)
     t["features_s"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     query = build_query_densities(learned, features, rng, cfg.query, progress)

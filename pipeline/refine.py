@@ -228,21 +228,24 @@ def closing_fingers(demo, hand) -> list[str]:
 def refine(
     workcell, candidates, demo, kin, cfg: RefineConfig, motion, rng: np.random.Generator, start: int = 0
 ) -> Refined:
-    """Walks down ranked candidates [(X_WH (4, 4), q (n_actuated,)) or (X_WH, q, opening), ...] from
-    index `start` and returns the first feasible one with its JointPlan (Refined), or every
-    rejection's reason (call again from its index + 1 for the next one).
+    """Walks down ranked candidates [(X_WH (4, 4), q (n_actuated,)), (X_WH, q, opening) or (X_WH, q,
+    opening, Demonstration), ...] from index `start` and returns the first feasible one with its
+    JointPlan (Refined), or every rejection's reason (call again from its index + 1 for the next one).
 
     opening: the fraction of the demonstrated opening h_t - h_g the hand arrives with (the
     optimiser's choice, the largest that keeps every link above the table); narrower ones follow
-    while the open hand collides. motion: the scenario's MotionConfig."""
+    while the open hand collides. A candidate's own demonstration (a library's merged ranking)
+    gives its approach and closing fingers; the others take `demo`'s. motion: the scenario's
+    MotionConfig."""
     t0 = time.perf_counter()
     rejected = []
-    fingers = closing_fingers(demo, kin.hand)
     for rank in range(start, min(len(candidates), cfg.max_candidates)):
         candidate = candidates[rank]
         X_WH, q = candidate[0], candidate[1]
         first = candidate[2] if len(candidate) > 2 else cfg.openings[0]
-        X_pre, q_open = grasp_motion_of(demo, kin.hand, kin, X_WH, q)
+        own = candidate[3] if len(candidate) > 3 else demo
+        fingers = closing_fingers(own, kin.hand)
+        X_pre, q_open = grasp_motion_of(own, kin.hand, kin, X_WH, q)
         # A hand opened as wide as the demonstration's may not fit where this grasp is (fingers
         # through the table under a low object): then it arrives less open.
         openings = [first, *(o for o in cfg.openings if abs(o - first) > 1e-9)]

@@ -18,6 +18,7 @@ from pipeline.features import compute_features
 from pipeline.hand import load_hand
 from pipeline.kinematics import HandKinematics, hand_geometry
 from pipeline.learn import demonstration_cloud, learn
+from pipeline.library import AUTO, learn_library
 from pipeline.objects import load_object
 from pipeline.paths import make_parser
 from pipeline.plan import hand_setup
@@ -241,7 +242,8 @@ def inspect(
     training_offset=(0.0, 0.45, 0.0),
     progress=None,
 ) -> Inspection:
-    """Runs one trial of demonstration `demo` on `object_id` and draws every stage into meshcat:
+    """Runs one trial of demonstration `demo` on `object_id` and draws every stage into meshcat
+    (demo "auto": the hand's whole library plans, and the demonstration it chose is drawn):
 
     - /inspect/training (moved by training_offset, beside the test object): the demonstration's
       object cloud, its feature frames (hidden at first), the hand at h_g, and each link's contact
@@ -252,10 +254,25 @@ def inspect(
     - the robot and the true object, and the chosen grasp's approach, closing and lift as recorded
       by the simulation, then (in the same animation) the clusters one after another, step_s each.
     """
-    learned = learn(demo, scenario, partial=train_partial)
-    trial, detail = run_trial_detailed(
-        scenario, learned, demo, object_id, seed, meshcat=meshcat, partial=partial, progress=progress
-    )
+    if demo == AUTO:
+        # The hand's whole library plans; the training side shows the demonstration chosen.
+        library = learn_library(scenario.hand, scenario, partial=train_partial)
+        trial, detail = run_trial_detailed(
+            scenario, None, None, object_id, seed, meshcat=meshcat, partial=partial, progress=progress, library=library
+        )
+        merged = detail["plan"]
+        chosen = trial.chosen_demo or (merged.ranking[0].demo if merged.ranking else library[0].demo.name)
+        model = next(m for m in library if m.demo.name == chosen)
+        demo, learned, result = model.demo, model.learned, merged.results[chosen]
+        ranked = [(g.X_WH, g.q) for g in merged.ranking]
+    else:
+        learned = learn(demo, scenario, partial=train_partial)
+        trial, detail = run_trial_detailed(
+            scenario, learned, demo, object_id, seed, meshcat=meshcat, partial=partial, progress=progress
+        )
+        result = detail["plan"]
+        clusters = result.clusters if result is not None else []
+        ranked = [(result.X_WH[c["representative"]], result.q[c["representative"]]) for c in clusters]
     kin, _ = hand_setup(learned.hand_id)
     drawer = HandDrawer(kin.hand)
     links = list(learned.contact_models)
@@ -278,7 +295,6 @@ def inspect(
         patch_centre[name] = np.linalg.inv(X_WL[name])[:3, :3] @ (np.average(p, axis=0, weights=w) - X_WL[name][:3, 3])
 
     # The test object and what the planner built on it.
-    result = detail["plan"]
     draw_cloud(meshcat, f"{NOVEL}/cloud", detail["points"], rgba=Rgba(0.75, 0.75, 0.75, 1))
     if result is not None:
         draw_feature_frames(meshcat, f"{NOVEL}/features", result.features)
@@ -287,11 +303,9 @@ def inspect(
             p, w = query_points(d, patch_centre[name])
             draw_cloud(meshcat, f"{NOVEL}/query/{name}", p, weight_colours(w), point_size=0.003)
     shown = []
-    if result is not None:
-        for rank, c in enumerate(result.clusters[:top], start=1):
-            i = c["representative"]
-            drawer.draw(meshcat, f"{CLUSTERS}/{rank}", result.X_WH[i], result.q[i], Rgba(0.9, 0.45, 0.1, 0.8))
-            shown.append(rank)
+    for rank, (X_WH, q) in enumerate(ranked[:top], start=1):
+        drawer.draw(meshcat, f"{CLUSTERS}/{rank}", X_WH, q, Rgba(0.9, 0.45, 0.1, 0.8))
+        shown.append(rank)
 
     # A view of both objects from the front right, above the table; Meshcat's world axes would
     # cross the scene.

@@ -34,7 +34,7 @@ LAYERS = [
         ["hand", "kinematics", "scene", "objects", "sensing", "modelgen", "random_objects", "meshcat_server"],
     ),  # fmt: skip
     ("execution", ["workcell", "simulate", "refine", "verify", "scripted"]),
-    ("stages", ["demonstration", "learn", "plan"]),
+    ("stages", ["demonstration", "learn", "plan", "library"]),
     ("configuration", ["scenario"]),
     ("runs", ["evaluate", "bench", "batch", "visualise", "cli"]),
 ]
