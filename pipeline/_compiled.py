@@ -381,3 +381,39 @@ def line_density(h, h_g, delta, sigma, gamma, log_w, log_norm, window):
                 acc += np.exp(lk - peak)
         out[i] = peak + np.log(acc) + log_norm
     return out
+
+
+@njit(parallel=True, cache=True)
+def nearest_within(queries, p, origin, dims, start, order, cell, radius):
+    """(distance (m,), index (m,)) of each query's nearest point p (n, 3) closer than `radius`
+    (inf and n when there is none), by a grid of the points (build_grid with cells of `cell` >=
+    radius wide: the 27 cells around a query hold every point within it). The same answer as a
+    k-d tree's query with distance_upper_bound=radius."""
+    m = queries.shape[0]
+    n = p.shape[0]
+    dist = np.full(m, np.inf)
+    index = np.full(m, n, np.int64)
+    r2 = radius * radius
+    nx, ny, nz = dims[0], dims[1], dims[2]
+    for i in prange(m):
+        x, y, z = queries[i, 0], queries[i, 1], queries[i, 2]
+        cx = int(np.floor((x - origin[0]) / cell))
+        cy = int(np.floor((y - origin[1]) / cell))
+        cz = int(np.floor((z - origin[2]) / cell))
+        best, best_k = r2, n
+        for ax in range(max(cx - 1, 0), min(cx + 2, nx)):
+            for ay in range(max(cy - 1, 0), min(cy + 2, ny)):
+                zlo, zhi = max(cz - 1, 0), min(cz + 1, nz - 1)
+                if zhi < zlo:
+                    continue
+                base = (ax * ny + ay) * nz
+                for j in range(start[base + zlo], start[base + zhi + 1]):
+                    k = order[j]
+                    dx, dy, dz = p[k, 0] - x, p[k, 1] - y, p[k, 2] - z
+                    d2 = dx * dx + dy * dy + dz * dz
+                    if d2 < best:
+                        best, best_k = d2, k
+        if best_k < n:
+            dist[i] = np.sqrt(best)
+            index[i] = best_k
+    return dist, index

@@ -17,10 +17,13 @@ from pipeline.demonstration import load_demonstration
 from pipeline.features import compute_features
 from pipeline.kinematics import make_hand_plant
 from pipeline.learn import learn
+from pipeline.library import learn_library, plan_library
 from pipeline.objects import load_object, object_cloud
 from pipeline.optimise import anneal, cluster, initialise, optimise, perturb
-from pipeline.plan import make_problem, object_pose
+from pipeline.plan import hand_setup, make_problem, object_pose
 from pipeline.query_density import build_query_densities
+from pipeline.refine import refine
+from pipeline.workcell import Workcell
 
 REFERENCE_DEMO = "rim-water_glass"
 REFERENCE_OBJECT = "tea_cup_1"
@@ -119,4 +122,41 @@ def run_benchmark(scenario, repeats: int = 3, naive_candidates: int = 10, naive_
             "batched_s_per_candidate_step": batched_per_step,
             "batched_small_batch_s_per_candidate_step": batched_small,
         },
+    }
+
+
+LIBRARY_OBJECTS = ("tea_cup_1", "coke_bottle", "herring_tin")
+
+
+def run_library_benchmark(scenario, objects=LIBRARY_OBJECTS, seed: int = 0) -> dict:
+    """Times planning with the scenario's hand's whole library (pipeline.library) on each object of
+    `objects`, standing as the planner's default places it: the library's plans (shared features,
+    each demonstration's query densities, optimisation, clustering and holding assessment) and the
+    refinement down the merged ranking to the first feasible grasp. Returns {"library_s": median
+    seconds per object, refinement included; "library_per_demo_s": {demonstration: median seconds
+    of its plan}; "library_objects": {object: {"plan_s", "refine_s", "chosen"}}}."""
+    models = learn_library(scenario.hand, scenario)
+    kin, _ = hand_setup(scenario.hand)
+    per_object, per_demo = {}, {m.demo.name: [] for m in models}
+    for object_id in objects:
+        model = load_object(object_id)
+        X_WO = object_pose(model, scenario.planning)
+        rng = np.random.default_rng(seed)
+        p, n = object_cloud(model, X_WO, rng, spacing=scenario.planning.cloud_spacing)
+        t0 = time.perf_counter()
+        result = plan_library(models, p, n, scenario, rng)
+        plan_s = time.perf_counter() - t0
+        for name in per_demo:
+            per_demo[name].append(result.timings[f"plan_s/{name}"])
+        workcell = Workcell(scenario, str(model.sdf_path), X_WO)
+        t0 = time.perf_counter()
+        refined = refine(workcell, result.candidates(), models[0].demo, kin, scenario.refine, scenario.motion, rng)
+        refine_s = time.perf_counter() - t0
+        chosen = None if refined.plan is None else result.ranking[refined.cluster].demo
+        per_object[object_id] = {"plan_s": plan_s, "refine_s": refine_s, "chosen": chosen}
+    return {
+        "library_s": float(np.median([v["plan_s"] + v["refine_s"] for v in per_object.values()])),
+        "library_per_demo_s": {k: float(np.median(v)) for k, v in per_demo.items()},
+        "library_objects": per_object,
+        "library_hand": scenario.hand,
     }

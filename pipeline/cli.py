@@ -17,7 +17,7 @@ import numpy as np
 import yaml
 
 from pipeline.batch import benchmark, find_objects, read_results, run_batch
-from pipeline.bench import run_benchmark
+from pipeline.bench import run_benchmark, run_library_benchmark
 from pipeline.demonstration import (
     available_demos,
     demo_dir,
@@ -403,6 +403,8 @@ def _plan_library(args, scenario, obj, X_WO, p, n, rng, seed) -> int:
 def cmd_bench(args) -> int:
     scenario = _scenario(args)
     r = run_benchmark(scenario, repeats=args.repeats)
+    if args.library:
+        r.update(run_library_benchmark(scenario))
     if _emit_json(args, r):
         return 0
     s = r["settings"]
@@ -415,6 +417,16 @@ def cmd_bench(args) -> int:
     print(f"  optimise (1000)   {r['optimise_1000_s']:8.3f} s   target 1.0 s")
     print(f"  cluster           {r['cluster_s']:8.3f} s")
     print(f"  per-candidate loop over Drake / batched: {r['naive_over_vectorised']:.1f} x")
+    one_plan = r["query_s"] + r["optimise_1000_s"] + r["cluster_s"]
+    print(f"  one plan (query + optimise + cluster) {one_plan:6.3f} s   target 1.0 s")
+    if args.library:
+        print(f"library of {r['library_hand']} ({len(r['library_per_demo_s'])} demonstrations; plan, hold assessment):")
+        for name, sec in r["library_per_demo_s"].items():
+            print(f"  {name:<28} {sec:8.3f} s")
+        for o, v in r["library_objects"].items():
+            total = v["plan_s"] + v["refine_s"]
+            print(f"  {o:<28} {total:8.3f} s (refinement {v['refine_s']:.2f} s), chose {v['chosen']}")
+        print(f"  whole library per object {r['library_s']:8.3f} s (median, refinement included)   target 5.0 s")
     return 0
 
 
@@ -922,6 +934,10 @@ def build_parser() -> argparse.ArgumentParser:
         "bench", help="benchmark the transfer stages (features, query, optimise, cluster)", parents=_parents("scenario")
     )
     p.add_argument("--repeats", type=COUNT, default=3)
+    p.add_argument(
+        "--library", action="store_true",
+        help="also time the hand's whole library (--demo auto) on three objects, refinement included",
+    )  # fmt: skip
     _add_json_arg(p, "the figures")
     p.set_defaults(func=cmd_bench)
 

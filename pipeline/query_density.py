@@ -24,6 +24,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 
+from pipeline import _compiled
 from pipeline.density import PoseDensity, sample_vmf
 from pipeline.features import SurfaceFeatures
 
@@ -75,13 +76,27 @@ def _patch(d: PoseDensity, m: int, rng: np.random.Generator):
     return p_LC, R_FL[:, 2, :]
 
 
+class _PointGrid:
+    """The object's points in a grid of cells `radius` wide: called with queries (m, 3), returns
+    (distance (m,), index (m,)) of each one's nearest point closer than radius (inf and len(p) when
+    none is), as a k-d tree's query with distance_upper_bound does, faster for many queries."""
+
+    def __init__(self, p: np.ndarray, radius: float):
+        self.p, self.radius = np.ascontiguousarray(p, float), float(radius)
+        self.grid = _compiled.build_grid(self.p, self.radius)
+
+    def __call__(self, queries: np.ndarray):
+        queries = np.ascontiguousarray(queries, float)
+        return _compiled.nearest_within(queries, self.p, *self.grid, self.radius, self.radius)
+
+
 def _log_agreement(d, p_WL, R_WL, features, tree, rng, cfg) -> np.ndarray:
     """Returns (K,) log weights: -agreement_scale * the mean cost of the moved patch points, a cost of
     1 for a point with no matching object point and (1 - n . n') / (2 normal_tolerance) for one with."""
     p_LC, n_L = _patch(d, cfg.agreement_points, rng)
     p = (R_WL @ p_LC.T).transpose(0, 2, 1) + p_WL[:, None, :]  # (K, m, 3)
     n = (R_WL @ n_L.T).transpose(0, 2, 1)
-    dist, nearest = tree.query(p.reshape(-1, 3), distance_upper_bound=cfg.match_radius, workers=-1)
+    dist, nearest = tree(p.reshape(-1, 3))
     found = np.isfinite(dist)
     mismatch = np.ones(len(dist))
     f = nearest[found]
@@ -92,11 +107,11 @@ def _log_agreement(d, p_WL, R_WL, features, tree, rng, cfg) -> np.ndarray:
 
 def build_query_density(contact_model, features: SurfaceFeatures, rng: np.random.Generator, config=None, tree=None):
     """Returns (PoseDensity of link poses X_WL in world, diagnostics dict) for one link's contact model
-    on a novel object's features (in world). Vectorised over kernels. tree: a cKDTree of
-    features.p, when the caller has one."""
+    on a novel object's features (in world). Vectorised over kernels. tree: the features' points
+    in a _PointGrid of match_radius, when the caller has one."""
     cfg = config or QueryConfig()
     if cfg.surface_agreement and tree is None:
-        tree = cKDTree(features.p)
+        tree = _PointGrid(features.p, cfg.match_radius)
     d = contact_model.density_
     r_model, log_w_model, sigma_r = d.r_, d.log_w_, d.sigma_r_
 
@@ -112,10 +127,11 @@ def build_query_density(contact_model, features: SurfaceFeatures, rng: np.random
     # drawing uniformly among the features that have one is the same distribution as drawing again
     # until one does, without the retries that cost most of the time where few features match
     # (a box's contact models on a cylinder).
-    matches = np.zeros(len(features), bool)
-    for lo in range(0, len(features), 2048):
-        matches[lo : lo + 2048] = np.isfinite(match(np.arange(lo, min(lo + 2048, len(features)))).max(axis=1))
-    candidates = np.flatnonzero(matches)
+    # Which features have a model kernel within the cut-off: the nearest one in the bandwidth-scaled
+    # curvature plane (a tree query, instead of every feature against every kernel).
+    scaled = np.broadcast_to(sigma_r, r_model.shape[1:])
+    nearest, _ = cKDTree(r_model / scaled).query(features.r / scaled, distance_upper_bound=cfg.curvature_cutoff)
+    candidates = np.flatnonzero(nearest <= cfg.curvature_cutoff)
     if len(candidates) == 0:
         raise ValueError(f"link {contact_model.link}: no surface feature matches its contact model")
     chosen_feature = candidates[rng.integers(0, len(candidates), cfg.n_kernels)]
@@ -164,7 +180,7 @@ def build_query_densities(model, features: SurfaceFeatures, rng: np.random.Gener
     curvatures some surface feature of the object matches (ValueError when none does).
     progress: called as progress("query densities", links done, links) after each link."""
     cfg = config or QueryConfig()
-    tree = cKDTree(features.p) if cfg.surface_agreement else None
+    tree = _PointGrid(features.p, cfg.match_radius) if cfg.surface_agreement else None
     out = {}
     for i, (name, m) in enumerate(model.contact_models.items()):
         if progress is not None:
