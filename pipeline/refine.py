@@ -18,7 +18,8 @@ from pipeline.trajectory import GraspMotion, UnreachableError, arm_path, grasp_p
 
 @dataclasses.dataclass
 class RefineConfig:
-    # Ranked clusters tried, best first, before the search gives up ("no feasible candidate").
+    # Ranked clusters tried, best first, before the search gives up ("no feasible candidate"): of each
+    # demonstration, when a library's merged ranking mixes several.
     max_candidates: int = 20
     # Clearance (m) the arm keeps from the object, the table, its hand and itself, everywhere; at the
     # grasp it is solved with arm_margin more where it can be.
@@ -239,11 +240,21 @@ def refine(
     MotionConfig."""
     t0 = time.perf_counter()
     rejected = []
-    for rank in range(start, min(len(candidates), cfg.max_candidates)):
+    # Each demonstration's first max_candidates candidates are tried (of one demonstration's plan,
+    # the first max_candidates): an infeasible type of a library gives way to the next type's
+    # grasps, however many of its own rank above them.
+    owners = [c[3] if len(c) > 3 else demo for c in candidates]
+    within, seen = [], {}
+    for own in owners:
+        within.append(seen.get(id(own), 0))
+        seen[id(own)] = within[-1] + 1
+    for rank in range(start, len(candidates)):
+        if within[rank] >= cfg.max_candidates:
+            continue
         candidate = candidates[rank]
         X_WH, q = candidate[0], candidate[1]
         first = candidate[2] if len(candidate) > 2 else cfg.openings[0]
-        own = candidate[3] if len(candidate) > 3 else demo
+        own = owners[rank]
         fingers = closing_fingers(own, kin.hand)
         X_pre, q_open = grasp_motion_of(own, kin.hand, kin, X_WH, q)
         # A hand opened as wide as the demonstration's may not fit where this grasp is (fingers

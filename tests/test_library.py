@@ -160,3 +160,65 @@ def test_a_protocol_takes_auto_as_its_only_demonstration(capsys):
     assert main(["evaluate", "--protocol", "experiment1", "--demo", "rim-water_glass"]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "auto" in err
+
+
+# Experiment 1's training objects, each placed as the protocol's row of its demonstration places it
+# (hand, that demonstration, the object); the library is the hand's defaults, which need not include
+# the row's demonstration (rim-mug_2, handle-mug_2 are not defaults).
+TRAINING_ROWS = [
+    ("dlr_hit_2", "pinch_support-tablet_tube", "tablet_tube"),
+    ("dlr_hit_2", "pinch-coke_bottle", "coke_bottle"),
+    ("dlr_hit_2", "power-dumpling_box", "dumpling_box"),
+    ("dlr_hit_2", "rim-water_glass", "water_glass"),
+    ("dlr_hit_2", "rim-mug_2", "mug_2"),
+    ("dlr_hand_2", "handle-mug_1", "mug_1"),
+    ("dlr_hand_2", "handle-mug_2", "mug_2"),
+    ("dlr_hand_2", "pinch_support-coke_bottle", "coke_bottle"),
+]
+
+
+def test_the_training_rows_are_experiment_ones():
+    from pipeline.evaluate import load_protocol
+
+    rows = {(h, d) for d, _, h in load_protocol("experiment1").pairs}
+    assert {(h, d) for h, d, _ in TRAINING_ROWS} <= rows
+    from pipeline.demonstration import load_demonstration
+
+    assert all(load_demonstration(d, h).object.id == o for h, d, o in TRAINING_ROWS)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("hand_id", "row_demo", "object_id"), TRAINING_ROWS)
+def test_auto_lifts_every_training_object_of_experiment_one(hand_id, row_demo, object_id):
+    """Physics: with the whole library, on the object in its demonstrated resting pose (seed 0), the
+    type auto chooses lifts it 20 cm and holds it."""
+    from pipeline.evaluate import run_trials
+
+    scenario = load_scenario()
+    (trial,) = run_trials(scenario, [(row_demo, [object_id], hand_id)], 1, ("transfer",), library=True)
+    assert trial.split == "training" and trial.chosen_demo in library_demos(hand_id)
+    assert trial.success, (trial.chosen_demo, trial.failure_mode, trial.choice)
+
+
+def test_each_type_of_the_library_gets_the_refinements_whole_budget():
+    """More infeasible candidates of the best type than max_candidates: the refinement still reaches
+    the next type's grasp."""
+    from pipeline.demonstration import load_demonstration, place_frames
+    from pipeline.plan import hand_setup
+    from pipeline.poses import pose_matrix
+    from pipeline.refine import refine
+    from pipeline.workcell import Workcell
+
+    scenario = load_scenario()
+    scenario.refine.max_candidates = 3
+    kin, _ = hand_setup("dlr_hit_2")
+    rim, top = load_demonstration("rim-water_glass"), load_demonstration("top-mug_1")
+    X_far = pose_matrix(top.point("h_g").X_WH).copy()
+    X_far[:3, 3] += [3.0, 0.0, 0.0]
+    far = (X_far, top.joints("h_g", kin.hand), 1.0, top)
+    candidates = [far] * 5 + [(pose_matrix(rim.point("h_g").X_WH), rim.joints("h_g", kin.hand), 1.0, rim)]
+    model = load_object("water_glass")
+    workcell = Workcell(scenario, str(model.sdf_path), place_frames(rim, model)[1])
+    refined = refine(workcell, candidates, top, kin, scenario.refine, scenario.motion, np.random.default_rng(0))
+    # Three of the top grasps tried (its budget), the other two skipped, then the rim grasp.
+    assert [k for k, _ in refined.rejected] == [0, 1, 2] and refined.cluster == 5

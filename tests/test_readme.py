@@ -81,10 +81,10 @@ def test_the_scenario_text_of_an_example_is_a_valid_scenario(line):
 
 
 @pytest.mark.slow
-def test_the_readme_plan_example_runs(tmp_path, monkeypatch):
+@pytest.mark.parametrize("line", [c for c in CONCRETE if c.split()[1] == "plan"])
+def test_the_readme_plan_examples_run(line, tmp_path, monkeypatch):
     import json
 
-    (line,) = [c for c in CONCRETE if c.split()[1] == "plan"]
     monkeypatch.chdir(tmp_path)
     assert main(shlex.split(line)[1:]) == 0
     assert json.loads((tmp_path / "plan.json").read_text())["clusters"]
