@@ -508,6 +508,12 @@ def _print_progress(quiet: bool):
             f" | {failed[0]} failed, {rate:.1f} trials/min",
             flush=True,
         )
+        if t.type_scores:
+            # The library's types: each one's best normalised score and rank tier (pipeline.library).
+            best = ", ".join(f"{d} {v[0]:.2f} (tier {v[1]})" for d, v in t.type_scores.items())
+            print(f"      types: {best}", flush=True)
+            if t.choice:
+                print(f"      chose {t.chosen_demo}: {t.choice}", flush=True)
 
     return report
 

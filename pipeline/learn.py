@@ -104,7 +104,7 @@ def learn(demo, scenario, partial: bool = False) -> LearnedModel:
         "object": demo.object.id,
         "features": len(features),
         "partial": bool(partial),
-        "learning": _as_plain(cfg),
+        "learning": as_plain(cfg),
         "learn_s": round(time.perf_counter() - t0, 3),
         "features_s": round(t_features, 3),
         "links": {name: int(m.n_points_) for name, m in contact_models.items()},
@@ -117,9 +117,9 @@ def learn(demo, scenario, partial: bool = False) -> LearnedModel:
     )
 
 
-def _as_plain(obj):
+def as_plain(obj):
     if dataclasses.is_dataclass(obj):
-        return {f.name: _as_plain(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
+        return {f.name: as_plain(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
     return obj
 
 
@@ -138,7 +138,7 @@ def save(model: LearnedModel, folder: Path) -> None:
         kernels, params = m.to_arrays()
         links.append({"link": name, **params})
         arrays.update({f"link/{name}/{k}": v for k, v in kernels.items()})
-    meta = dict(model.meta, links_detail=links, hand_model_config=_as_plain(hm.config))
+    meta = dict(model.meta, links_detail=links, hand_model_config=as_plain(hm.config))
     with atomic_folder(folder) as tmp:
         np.savez(tmp / "model.npz", **arrays)
         (tmp / "model.json").write_text(json.dumps(meta, indent=2) + "\n")

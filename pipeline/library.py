@@ -20,6 +20,7 @@ predicted to hold and arriving clear first, ...), each tier by the normalised sc
 """
 
 import dataclasses
+import json
 import time
 
 import numpy as np
@@ -29,7 +30,7 @@ from pipeline.demonstration import demo_dir, load_demonstration
 from pipeline.errors import UserError
 from pipeline.features import compute_features
 from pipeline.grasp_quality import tiers
-from pipeline.learn import demonstration_cloud, learn
+from pipeline.learn import as_plain, demonstration_cloud, learn
 from pipeline.optimise import score
 from pipeline.plan import PLAN_SCHEMA, grip_fingers, hand_setup, make_problem, plan
 from pipeline.query_density import build_query_densities
@@ -70,9 +71,14 @@ def reference_score(learned, demo, scenario) -> float:
     """The score (Eq. 19's log, without penalties) of the demonstrated grasp (h_g) on the
     demonstration's own object, query densities built there as the planner builds them on a novel
     one (seeded by the scenario, so the same every run)."""
+    # Kept with the model (and in its model.json when saved), for the settings it was computed with.
+    key = json.dumps(
+        [scenario.seed, as_plain(scenario.planning.query), as_plain(scenario.learning.features),
+         scenario.learning.cloud_spacing, as_plain(scenario.sensing)], sort_keys=True, default=str,
+    )  # fmt: skip
     cached = learned.meta.get("reference_score")
-    if cached is not None:
-        return float(cached)
+    if isinstance(cached, dict) and cached.get("settings") == key:
+        return float(cached["value"])
     rng = np.random.default_rng(scenario.seed)
     p, n = demonstration_cloud(demo, scenario)
     features = compute_features(p, n, scenario.learning.features)
@@ -82,8 +88,7 @@ def reference_score(learned, demo, scenario) -> float:
     q_g = demo.joints("h_g", kin.hand)
     per_link = score(problem, learned.X_WH_g[None], q_g[None])[1]
     value = float(learned.hand_model.score_samples(q_g[None])[0] + per_link.sum())
-    # Kept with the model (and in its model.json when saved): it depends only on the model.
-    learned.meta["reference_score"] = value
+    learned.meta["reference_score"] = {"value": value, "settings": key}
     return value
 
 
