@@ -282,19 +282,13 @@ def run_trial_detailed(
     p = n = result = None
     # Where the robot perceives the object: everything before execution sees it there.
     X_seen = _pose_noise(rng, *pose_noise, _bbox_centre(model, X_WO)) @ X_WO
-    if method == "transfer" and library:
+    if method == "transfer":
         p, n = perceive(model, X_seen, rng, partial, scenario.sensing, cfg.cloud_spacing)
-        result = plan_library(library, p, n, scenario, rng, progress)
+        if library:
+            result = plan_library(library, p, n, scenario, rng, progress)
+        else:
+            result = plan(learned, p, n, scenario, rng, progress)
         candidates = result.candidates()
-        grid = result.grid
-    elif method == "transfer":
-        p, n = perceive(model, X_seen, rng, partial, scenario.sensing, cfg.cloud_spacing)
-        result = plan(learned, p, n, scenario, rng, progress)
-        candidates = [
-            (result.X_WH[c["representative"]], result.q[c["representative"]], result.openings[c["representative"]])
-            for c in result.clusters
-        ]
-        grid = result.problem.scorer.grid
     elif method == "baseline":
         if demo is None:
             raise UserError("the baseline replays a demonstration: it needs one (not --demo auto)")
@@ -321,7 +315,7 @@ def run_trial_detailed(
         t0 = time.perf_counter()
         first, current, tried = refined, refined, 0
         rejected = list(refined.rejected)
-        with Verifier(scenario, grid, p, partial, rng) as verifier:
+        with Verifier(scenario, result.grid, p, partial, rng) as verifier:
             while current.plan is not None and tried < verify_cfg.candidates:
                 tried += 1
                 if verifier.holds(current.plan):

@@ -65,6 +65,16 @@ class PlanResult:
     # The optimisation problem (its scorer holds the perceived surface).
     problem: object = None
 
+    def candidates(self) -> list[tuple]:
+        """The clusters' representatives as the refinement walks them: [(X_WH, q, opening), ...]."""
+        reps = [c["representative"] for c in self.clusters]
+        return [(self.X_WH[i], self.q[i], self.openings[i]) for i in reps]
+
+    @property
+    def grid(self):
+        """The perceived surface the plan ran on (the optimiser's SignedDistanceGrid)."""
+        return self.problem.scorer.grid
+
 
 @functools.lru_cache(maxsize=4)
 def hand_setup(hand_id: str) -> tuple:

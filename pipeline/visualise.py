@@ -264,15 +264,14 @@ def inspect(
         chosen = trial.chosen_demo or (merged.ranking[0].demo if merged.ranking else library[0].demo.name)
         model = next(m for m in library if m.demo.name == chosen)
         demo, learned, result = model.demo, model.learned, merged.results[chosen]
-        ranked = [(g.X_WH, g.q) for g in merged.ranking]
+        ranked = [c[:2] for c in merged.candidates()]
     else:
         learned = learn(demo, scenario, partial=train_partial)
         trial, detail = run_trial_detailed(
             scenario, learned, demo, object_id, seed, meshcat=meshcat, partial=partial, progress=progress
         )
         result = detail["plan"]
-        clusters = result.clusters if result is not None else []
-        ranked = [(result.X_WH[c["representative"]], result.q[c["representative"]]) for c in clusters]
+        ranked = [c[:2] for c in result.candidates()] if result is not None else []
     kin, _ = hand_setup(learned.hand_id)
     drawer = HandDrawer(kin.hand)
     links = list(learned.contact_models)
