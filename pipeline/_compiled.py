@@ -10,9 +10,10 @@ import numpy as np
 from numba import njit, prange
 
 
-def build_grid(p: np.ndarray, cell: float):
+def build_grid(p: np.ndarray, cell):
     """Returns (origin (3,), dims (3,) int, start (n_cells + 1,) int, order (L,) int) of a grid of
-    kernels at positions p (L, 3) with cells of size `cell`."""
+    kernels at positions p (L, 3) with cells of size `cell` (a float, or (3,) per axis)."""
+    cell = np.broadcast_to(np.asarray(cell, float), (3,))
     origin = p.min(axis=0) - 1e-9
     idx = np.floor((p - origin) / cell).astype(np.int64)
     dims = idx.max(axis=0) + 1
@@ -26,19 +27,23 @@ def build_grid(p: np.ndarray, cell: float):
 
 class PackedDensities:
     """Kernels of one or more PoseDensity objects sorted into per-density grids, as the compiled loops
-    read them. densities: a list of fitted PoseDensity; cell_fraction: the cell width over the cut-off."""
+    read them. densities: a list of fitted PoseDensity.
 
-    def __init__(self, densities, cell_fraction: float = 0.5):
-        origins, dims, cells, spans, offsets, starts, kp, kq, klw, consts = [], [], [], [], [], [], [], [], [], []
+    The cells are columns: as wide as the position cut-off in x and y (so that a pose visits the 3 x 3
+    columns around it, each one run of contiguous kernels: long runs are what the vectorised sum is
+    fast on) and z_fraction of it tall, so that along each column the run spans just the cells the
+    cut-off sphere's chord there reaches."""
+
+    def __init__(self, densities, z_fraction: float = 0.125):
+        origins, dims, cells, offsets, starts, kp, kq, klw, consts = [], [], [], [], [], [], [], [], []
         n_kernels = n_starts = 0
         for d in densities:
             cut = d.cutoff * d.sigma_p
-            span = max(1, int(np.ceil(1.0 / cell_fraction)))
-            origin, dim, start, order = build_grid(d.p_, cut / span)
+            cell = np.array([cut, cut, cut * z_fraction])
+            origin, dim, start, order = build_grid(d.p_, cell)
             origins.append(origin)
             dims.append(dim)
-            cells.append(cut / span)
-            spans.append(span)
+            cells.append(cell)
             offsets.append(n_starts)
             starts.append(start + n_kernels)
             kp.append(d.p_[order])
@@ -50,7 +55,7 @@ class PackedDensities:
             n_kernels += len(order)
             n_starts += len(start)
         self.tables = (
-            np.array(origins), np.array(dims, np.int64), np.array(cells), np.array(spans, np.int64),
+            np.array(origins), np.array(dims, np.int64), np.array(cells),
             np.array(offsets, np.int64), np.concatenate(starts).astype(np.int64),
             np.ascontiguousarray(np.concatenate(kp).T), np.ascontiguousarray(np.concatenate(kq).T),
             np.concatenate(klw), np.array(consts),
@@ -202,10 +207,8 @@ def _run_sum_exact(x, y, z, qx, qy, qz, qw, lo, hi, kp, kq, klw, inv_two_var, cu
 
 
 @njit(inline="always", fastmath=True, cache=True)
-def _link_log_density(
-    x, y, z, qx, qy, qz, qw, link, g_origin, g_dims, g_cell, g_span, g_off, starts, kp, kq, klw, consts
-):
-    """log of a link's query density at one pose, by the cells around it; -inf when nothing is in range.
+def _link_log_density(x, y, z, qx, qy, qz, qw, link, g_origin, g_dims, g_cell, g_off, starts, kp, kq, klw, consts):
+    """log of a link's query density at one pose, by the columns around it; -inf when nothing is in range.
 
     consts[link]: 1 / (2 sigma_p^2), position cut-off squared, kappa, the log normaliser, the smallest
     |q . q_j| evaluated (the orientation cut-off) and the largest log term (log w_j + kappa, the
@@ -213,30 +216,28 @@ def _link_log_density(
     inv_two_var, cut2, kappa, log_const, t_min, ref = (
         consts[link, 0], consts[link, 1], consts[link, 2], consts[link, 3], consts[link, 4], consts[link, 5],
     )  # fmt: skip
-    cell = g_cell[link]
-    span = g_span[link]
+    cx_w, cy_w, cz_w = g_cell[link, 0], g_cell[link, 1], g_cell[link, 2]
     nx, ny, nz = g_dims[link, 0], g_dims[link, 1], g_dims[link, 2]
-    fx = (x - g_origin[link, 0]) / cell
-    fy = (y - g_origin[link, 1]) / cell
-    fz = (z - g_origin[link, 2]) / cell
-    cx, cy, cz = int(np.floor(fx)), int(np.floor(fy)), int(np.floor(fz))
-    # The cut-off in cell units, to skip columns (and cells along z) that lie wholly beyond it.
-    reach2 = cut2 / (cell * cell)
+    rx = x - g_origin[link, 0]
+    ry = y - g_origin[link, 1]
+    rz = z - g_origin[link, 2]
+    cut = np.sqrt(cut2)
     # log cosh(a) = a + log1p(exp(-2a)) - log 2: the middle term is below 1e-17 once a > 20, and
     # terms with kappa t < 20 are below e^-64 of the reference once kappa > 84.
     small_kappa = kappa < 84.0
     acc = 0.0
-    for ax in range(max(cx - span, 0), min(cx + span + 1, nx)):
-        gx = max(ax - fx, 0.0, fx - ax - 1.0)
-        for ay in range(max(cy - span, 0), min(cy + span + 1, ny)):
-            gy = max(ay - fy, 0.0, fy - ay - 1.0)
-            rest = reach2 - gx * gx - gy * gy
+    for ax in range(max(int(np.floor((rx - cut) / cx_w)), 0), min(int(np.floor((rx + cut) / cx_w)) + 1, nx)):
+        gx = max(ax * cx_w - rx, 0.0, rx - (ax + 1) * cx_w)
+        for ay in range(max(int(np.floor((ry - cut) / cy_w)), 0), min(int(np.floor((ry + cut) / cy_w)) + 1, ny)):
+            gy = max(ay * cy_w - ry, 0.0, ry - (ay + 1) * cy_w)
+            # The half chord of the cut-off sphere over this column.
+            rest = cut2 - gx * gx - gy * gy
             if rest < 0.0:
                 continue
             h = np.sqrt(rest)
             base = g_off[link] + (ax * ny + ay) * nz
-            lo = base + max(cz - span, int(np.floor(fz - h)), 0)
-            hi = base + min(cz + span, int(np.floor(fz + h)), nz - 1) + 1
+            lo = base + max(int(np.floor((rz - h) / cz_w)), 0)
+            hi = base + min(int(np.floor((rz + h) / cz_w)), nz - 1) + 1
             if hi <= lo:
                 continue
             # Cells along z are contiguous, so one run of kernels per (x, y) column.
@@ -276,14 +277,14 @@ def _sdf_at(x, y, z, s_origin, s_h, s_dims, s_val):
 
 
 @njit(parallel=True, fastmath=True, cache=True)
-def score_poses(p, q, link, g_origin, g_dims, g_cell, g_span, g_off, starts, kp, kq, klw, consts):
+def score_poses(p, q, link, g_origin, g_dims, g_cell, g_off, starts, kp, kq, klw, consts):
     """log density `link` of the packed tables at poses p (n, 3), q (n, 4) (unit quaternions)."""
     n = p.shape[0]
     out = np.empty(n)
     for i in prange(n):
         out[i] = _link_log_density(
             p[i, 0], p[i, 1], p[i, 2], q[i, 0], q[i, 1], q[i, 2], q[i, 3], link,
-            g_origin, g_dims, g_cell, g_span, g_off, starts, kp, kq, klw, consts,
+            g_origin, g_dims, g_cell, g_off, starts, kp, kq, klw, consts,
         )  # fmt: skip
     return out
 
@@ -291,16 +292,22 @@ def score_poses(p, q, link, g_origin, g_dims, g_cell, g_span, g_off, starts, kp,
 @njit(parallel=True, fastmath=True, cache=True)
 def score_batch(
     X_WH, angles, parent, column, A,
-    link_body, g_origin, g_dims, g_cell, g_span, g_off, starts, kp, kq, klw, consts,
-    probe_c, probe_r, probe_body, s_origin, s_h, s_dims, s_val, table_z, probe_r_table,
+    link_body, g_origin, g_dims, g_cell, g_off, starts, kp, kq, klw, consts,
+    probe_c, probe_r, run_body, run_start, run_sphere, s_origin, s_h, s_dims, s_val, table_z, probe_r_table,
 ):  # fmt: skip
     """Per-link log query densities (n, L), the probes' penetration depth into the object (n,) and
     their depth below the table top (n,), each summed over probes (m).
 
-    X_WH (n, 4, 4) wrist poses; angles (n, F) every driven joint, coupling applied; probe_r the radii
-    against the object, probe_r_table against the table.
+    X_WH (n, 4, 4) wrist poses; angles (n, F) every driven joint, coupling applied; probe_c (P, 3)
+    centres in their bodies' frames, in runs of one body each: run_body (R,), the runs' first probes
+    run_start (R + 1,), their bounding spheres run_sphere (R, 4) (centre in the body's frame, radius);
+    probe_r the radii against the object, probe_r_table against the table.
     """
     n = X_WH.shape[0]
+    # The voxel field's box: a probe outside it reads +inf.
+    has_sdf = s_dims[0] >= 2 and s_dims[1] >= 2 and s_dims[2] >= 2
+    box_lo = s_origin.copy()
+    box_hi = s_origin + s_h * (s_dims - 1.0)
     n_links = link_body.shape[0]
     n_bodies = parent.shape[0] + 1
     # Two passes, each parallel over candidates: the kinematics and probes, then the densities
@@ -317,18 +324,32 @@ def score_batch(
             pose[i, link, 3], pose[i, link, 4], pose[i, link, 5], pose[i, link, 6] = _quat_of(R)
         d = 0.0
         b = 0.0
-        for k in range(probe_c.shape[0]):
-            R = X[probe_body[k]]
-            c = probe_c[k]
-            x = R[0, 0] * c[0] + R[0, 1] * c[1] + R[0, 2] * c[2] + R[0, 3]
-            y = R[1, 0] * c[0] + R[1, 1] * c[1] + R[1, 2] * c[2] + R[1, 3]
-            z = R[2, 0] * c[0] + R[2, 1] * c[1] + R[2, 2] * c[2] + R[2, 3]
-            below = table_z - (z - probe_r_table[k])
-            if below > 0.0:
-                b += below
-            into = probe_r[k] - _sdf_at(x, y, z, s_origin, s_h, s_dims, s_val)
-            if into > 0.0:
-                d += into
+        for run in range(run_body.shape[0]):
+            R = X[run_body[run]]
+            lo, hi = np.uint64(run_start[run]), np.uint64(run_start[run + 1])
+            # The table: one branch-free (vectorised) loop over the run's probes.
+            for k in range(lo, hi):
+                z = R[2, 0] * probe_c[k, 0] + R[2, 1] * probe_c[k, 1] + R[2, 2] * probe_c[k, 2] + R[2, 3]
+                b += max(table_z - (z - probe_r_table[k]), 0.0)
+            # The object: only where the run's bounding sphere reaches the voxel field (every probe
+            # beyond it reads +inf, outside).
+            if not has_sdf:
+                continue
+            c = run_sphere[run]
+            gap2 = 0.0
+            for a in range(3):
+                w = R[a, 0] * c[0] + R[a, 1] * c[1] + R[a, 2] * c[2] + R[a, 3]
+                g = max(box_lo[a] - w, 0.0, w - box_hi[a])
+                gap2 += g * g
+            if gap2 > c[3] * c[3]:
+                continue
+            for k in range(lo, hi):
+                x = R[0, 0] * probe_c[k, 0] + R[0, 1] * probe_c[k, 1] + R[0, 2] * probe_c[k, 2] + R[0, 3]
+                y = R[1, 0] * probe_c[k, 0] + R[1, 1] * probe_c[k, 1] + R[1, 2] * probe_c[k, 2] + R[1, 3]
+                z = R[2, 0] * probe_c[k, 0] + R[2, 1] * probe_c[k, 1] + R[2, 2] * probe_c[k, 2] + R[2, 3]
+                into = probe_r[k] - _sdf_at(x, y, z, s_origin, s_h, s_dims, s_val)
+                if into > 0.0:
+                    d += into
         depth[i] = d
         table[i] = b
     per_link = np.empty((n, n_links))
@@ -338,7 +359,7 @@ def score_batch(
         per_link[i, link] = _link_log_density(
             pose[i, link, 0], pose[i, link, 1], pose[i, link, 2],
             pose[i, link, 3], pose[i, link, 4], pose[i, link, 5], pose[i, link, 6], link,
-            g_origin, g_dims, g_cell, g_span, g_off, starts, kp, kq, klw, consts,
+            g_origin, g_dims, g_cell, g_off, starts, kp, kq, klw, consts,
         )  # fmt: skip
     return per_link, depth, table
 
@@ -383,37 +404,116 @@ def line_density(h, h_g, delta, sigma, gamma, log_w, log_norm, window):
     return out
 
 
+@njit(inline="always", cache=True)
+def _nearest(x, y, z, p, origin, dims, start, cell, radius):
+    """(squared distance, index) of the point p (n, 3) nearest (x, y, z) closer than `radius`
+    (radius^2 and n when there is none), the points sorted by the cells of a grid (build_grid with
+    cells `cell` >= radius wide, p in its order): the 27 cells around the query hold every point
+    within the radius, a run of contiguous points per column."""
+    n = p.shape[0]
+    best, best_k = radius * radius, n
+    nx, ny, nz = dims[0], dims[1], dims[2]
+    cx = int(np.floor((x - origin[0]) / cell))
+    cy = int(np.floor((y - origin[1]) / cell))
+    cz = int(np.floor((z - origin[2]) / cell))
+    zlo, zhi = max(cz - 1, 0), min(cz + 1, nz - 1)
+    if zhi < zlo:
+        return best, best_k
+    for ax in range(max(cx - 1, 0), min(cx + 2, nx)):
+        for ay in range(max(cy - 1, 0), min(cy + 2, ny)):
+            base = (ax * ny + ay) * nz
+            for k in range(start[base + zlo], start[base + zhi + 1]):
+                dx, dy, dz = p[k, 0] - x, p[k, 1] - y, p[k, 2] - z
+                d2 = dx * dx + dy * dy + dz * dz
+                if d2 < best:
+                    best, best_k = d2, k
+    return best, best_k
+
+
 @njit(parallel=True, cache=True)
 def nearest_within(queries, p, origin, dims, start, order, cell, radius):
     """(distance (m,), index (m,)) of each query's nearest point p (n, 3) closer than `radius`
-    (inf and n when there is none), by a grid of the points (build_grid with cells of `cell` >=
-    radius wide: the 27 cells around a query hold every point within it). The same answer as a
-    k-d tree's query with distance_upper_bound=radius."""
+    (inf and n when there is none), by a grid of the points (build_grid's with cells `cell` >=
+    radius wide; p[order] sorted by its cells). The same answer as a k-d tree's query with
+    distance_upper_bound=radius."""
     m = queries.shape[0]
     n = p.shape[0]
     dist = np.full(m, np.inf)
     index = np.full(m, n, np.int64)
-    r2 = radius * radius
-    nx, ny, nz = dims[0], dims[1], dims[2]
     for i in prange(m):
-        x, y, z = queries[i, 0], queries[i, 1], queries[i, 2]
-        cx = int(np.floor((x - origin[0]) / cell))
-        cy = int(np.floor((y - origin[1]) / cell))
-        cz = int(np.floor((z - origin[2]) / cell))
-        best, best_k = r2, n
-        for ax in range(max(cx - 1, 0), min(cx + 2, nx)):
-            for ay in range(max(cy - 1, 0), min(cy + 2, ny)):
-                zlo, zhi = max(cz - 1, 0), min(cz + 1, nz - 1)
-                if zhi < zlo:
-                    continue
-                base = (ax * ny + ay) * nz
-                for j in range(start[base + zlo], start[base + zhi + 1]):
-                    k = order[j]
-                    dx, dy, dz = p[k, 0] - x, p[k, 1] - y, p[k, 2] - z
-                    d2 = dx * dx + dy * dy + dz * dz
-                    if d2 < best:
-                        best, best_k = d2, k
+        best, best_k = _nearest(queries[i, 0], queries[i, 1], queries[i, 2], p, origin, dims, start, cell, radius)
         if best_k < n:
             dist[i] = np.sqrt(best)
-            index[i] = best_k
+            index[i] = order[best_k]
     return dist, index
+
+
+@njit(parallel=True, cache=True)
+def patch_agreement(p_WL, R_WL, p_LC, n_L, p, n_p, origin, dims, start, cell, radius, tolerance):
+    """(K,) the mean cost of a contact patch moved to each of K link poses p_WL (K, 3), R_WL (K, 3, 3):
+    the patch's points p_LC (m, 3) and outward normals n_L (m, 3) (link frame) each find the
+    object's point p (n, 3) nearest them within `radius` (a grid as in nearest_within); a point
+    costs (1 - n . n') / (2 tolerance) where that point's normal n' (n_p) is within the tolerance
+    (1 - n . n' <= tolerance), 1 otherwise."""
+    K = p_WL.shape[0]
+    m = p_LC.shape[0]
+    n = p.shape[0]
+    out = np.empty(K)
+    for i in prange(K):
+        R = R_WL[i]
+        acc = 0.0
+        for a in range(m):
+            x = R[0, 0] * p_LC[a, 0] + R[0, 1] * p_LC[a, 1] + R[0, 2] * p_LC[a, 2] + p_WL[i, 0]
+            y = R[1, 0] * p_LC[a, 0] + R[1, 1] * p_LC[a, 1] + R[1, 2] * p_LC[a, 2] + p_WL[i, 1]
+            z = R[2, 0] * p_LC[a, 0] + R[2, 1] * p_LC[a, 1] + R[2, 2] * p_LC[a, 2] + p_WL[i, 2]
+            _, k = _nearest(x, y, z, p, origin, dims, start, cell, radius)
+            cost = 1.0
+            if k < n:
+                mismatch = 1.0
+                for c in range(3):
+                    mismatch -= (R[c, 0] * n_L[a, 0] + R[c, 1] * n_L[a, 1] + R[c, 2] * n_L[a, 2]) * n_p[k, c]
+                if mismatch <= tolerance:
+                    cost = mismatch / (2.0 * tolerance)
+            acc += cost
+        out[i] = acc / m
+    return out
+
+
+@njit(parallel=True, cache=True)
+def curvature_draw(r_f, r_model, sigma_r, log_w, cut2, u):
+    """For each feature's curvatures r_f (n, 2): (the model kernel drawn (n,) int, the log of the sum
+    (n,)) of the terms log_w_j - |(r_f - r_j) / sigma_r|^2 / 2 over model kernels r_model (J, 2)
+    within the cut-off (|.|^2 <= cut2), a kernel j drawn with probability proportional to its term
+    by inverse transform of the uniform u (n,). Each feature needs at least one kernel in range."""
+    n = r_f.shape[0]
+    J = r_model.shape[0]
+    D = r_model.shape[1]
+    chosen = np.empty(n, np.int64)
+    log_total = np.empty(n)
+    for i in prange(n):
+        logk = np.empty(J)
+        peak = -np.inf
+        for j in range(J):
+            d2 = 0.0
+            for k in range(D):
+                z = (r_f[i, k] - r_model[j, k]) / sigma_r[k]
+                d2 += z * z
+            v = log_w[j] - 0.5 * d2 if d2 <= cut2 else -np.inf
+            logk[j] = v
+            if v > peak:
+                peak = v
+        total = 0.0
+        for j in range(J):
+            logk[j] = np.exp(logk[j] - peak)
+            total += logk[j]
+        # The first kernel whose cumulative share reaches u (the last one at worst).
+        acc = 0.0
+        pick = J - 1
+        for j in range(J):
+            acc += logk[j]
+            if acc / total >= u[i]:
+                pick = j
+                break
+        chosen[i] = pick
+        log_total[i] = peak + np.log(total)
+    return chosen, log_total

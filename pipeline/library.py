@@ -32,7 +32,7 @@ from pipeline.features import compute_features
 from pipeline.grasp_quality import tiers
 from pipeline.learn import as_plain, demonstration_cloud, learn
 from pipeline.optimise import score
-from pipeline.plan import PLAN_SCHEMA, grip_fingers, hand_setup, make_problem, plan
+from pipeline.plan import PLAN_SCHEMA, grip_fingers, hand_setup, make_problem, plan, problem_surface
 from pipeline.query_density import build_query_densities
 
 AUTO = "auto"
@@ -196,9 +196,12 @@ def plan_library(models: list, points: np.ndarray, normals: np.ndarray, scenario
     features = compute_features(points, normals, scenario.learning.features)
     t["features_s"] = time.perf_counter() - t0
     results, ranking = {}, []
+    surface = None
     for m in models:
         t0 = time.perf_counter()
-        r = plan(m.learned, points, normals, scenario, rng, progress, features=features)
+        # The collision points and their signed distance are the first plan's for every one (one hand).
+        r = plan(m.learned, points, normals, scenario, rng, progress, features=features, surface=surface)
+        surface = problem_surface(r.problem)
         t[f"plan_s/{m.demo.name}"] = time.perf_counter() - t0
         results[m.demo.name] = r
         ranking += _entries(m, r)

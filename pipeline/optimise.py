@@ -160,6 +160,9 @@ class Problem:
     # The demonstrated approach: the pre-grasp wrist in the grasp's wrist frame X_HgHt (4, 4) and
     # the hand's opening h_t - h_g (n_actuated,); None for no approach term.
     approach: tuple | None = None
+    # The signed distance of p_WO when already computed (a library's plans on one cloud share it);
+    # None builds it.
+    grid: object = None
 
     def __post_init__(self):
         self.links = [name for name in self.kin.hand.links if name in self.query]
@@ -178,6 +181,8 @@ class SignedDistanceGrid:
     h: float
     dims: np.ndarray
     values: np.ndarray
+    # How far from the cloud the distances are exact (m); beyond it they read +-reach.
+    reach: float = np.inf
 
     @classmethod
     def from_cloud(cls, p_WO: np.ndarray, n_WO: np.ndarray, reach: float, h: float) -> "SignedDistanceGrid":
@@ -205,7 +210,7 @@ class SignedDistanceGrid:
         ]))  # fmt: skip
         outside = np.isin(labels, border[border > 0]).ravel()
         value[~near] = np.where(outside[~near], reach, -reach)
-        return cls(lo, float(h), dims, value)
+        return cls(lo, float(h), dims, value, float(reach))
 
     def inside_centres(self) -> np.ndarray:
         """(k, 3) the centres of the voxels inside the surface."""
@@ -243,25 +248,31 @@ class CompiledScorer:
     """The tables the fused compiled score (pipeline._compiled.score_batch) reads, packed once per problem.
 
     Kinematics from HandKinematics' steps; every link's query-density kernels sorted into a grid of
-    cells (cell_fraction of the cut-off wide) so that a pose visits only the cells its cut-off
-    reaches; the object's signed distance (m, positive outside; from its cloud and outward normals:
+    columns (_compiled.PackedDensities) so that a pose visits only the cells its cut-off reaches; the object's signed distance (m, positive outside; from its cloud and outward normals:
     the distance to the nearest point, negative where it lies behind that point's tangent plane) on a
     voxel grid of sdf_spacing, reaching a probe radius and two voxels beyond the cloud.
     """
 
-    def __init__(self, problem: "Problem", cell_fraction: float = 0.5, sdf_spacing: float = 0.0025):
+    def __init__(self, problem: "Problem", sdf_spacing: float = 0.0025):
         kin = problem.kin
         self.parent, self.column, self.A = kin.tables
         self.link_body = np.asarray(kin.link_indices[problem.link_index], np.int64)
-        self.densities = _compiled.PackedDensities([problem.query[n] for n in problem.links], cell_fraction)
-        # Probes of every link, in body frames.
+        self.densities = _compiled.PackedDensities([problem.query[n] for n in problem.links])
+        # Probes of every link, in body frames, in runs of one link each with their bounding spheres.
         bodies = kin.link_indices
-        c, r, b = [], [], []
+        c, r, b, start, spheres = [], [], [], [0], []
         for i, (pc, pr) in enumerate(zip(problem.probes.centres, problem.probes.radii, strict=True)):
+            if len(pc) == 0:
+                continue
             c.append(pc)
             r.append(pr)
-            b.append(np.full(len(pc), bodies[i], np.int64))
-        self.probe_c, self.probe_body = np.concatenate(c), np.concatenate(b)
+            b.append(bodies[i])
+            start.append(start[-1] + len(pc))
+            centre = 0.5 * (pc.min(axis=0) + pc.max(axis=0))
+            spheres.append([*centre, np.linalg.norm(pc - centre, axis=1).max() + 1e-9])
+        self.probe_c = np.ascontiguousarray(np.concatenate(c))
+        self.run_body, self.run_start = np.array(b, np.int64), np.array(start, np.int64)
+        self.run_sphere = np.array(spheres).reshape(-1, 4)
         r = np.concatenate(r)
         table_only = r == TABLE_ONLY
         self.probe_r_table = np.where(table_only, 0.0, r)
@@ -272,7 +283,11 @@ class CompiledScorer:
         # The object's signed distance on a voxel grid, reaching a probe radius and two voxels beyond
         # the cloud.
         reach = float(self.probe_r.max(initial=0.0)) + 2 * sdf_spacing
-        self.grid = SignedDistanceGrid.from_cloud(problem.p_WO, problem.n_WO, reach, sdf_spacing)
+        given = problem.grid
+        if given is not None and given.h == sdf_spacing and given.reach >= reach:
+            self.grid = given
+        else:
+            self.grid = SignedDistanceGrid.from_cloud(problem.p_WO, problem.n_WO, reach, sdf_spacing)
         self.s_origin, self.s_h, self.s_dims, self.s_val = (
             self.grid.origin,
             self.grid.h,
@@ -297,7 +312,8 @@ class CompiledScorer:
         return _compiled.score_batch(
             np.ascontiguousarray(X_WH), np.ascontiguousarray(angles), self.parent, self.column, self.A,
             self.link_body if densities else self.link_body[:0], *self.densities.tables,
-            self.probe_c, self.probe_r if densities else self.probe_r_approach, self.probe_body,
+            self.probe_c, self.probe_r if densities else self.probe_r_approach, self.run_body, self.run_start,
+            self.run_sphere,
             *sdf,
             float(table_z), self.probe_r_table,
         )  # fmt: skip

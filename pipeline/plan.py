@@ -83,26 +83,39 @@ def hand_setup(hand_id: str) -> tuple:
     return geometry.kinematics, LinkProbes(geometry.surfaces)
 
 
-def make_problem(learned, features, query: dict, config: PlanConfig, rng: np.random.Generator) -> Problem:
+def make_problem(
+    learned, features, query: dict, config: PlanConfig, rng: np.random.Generator, surface: tuple | None = None
+) -> Problem:
     """Returns the optimisation problem of a learned model on an object's features (world), given its
-    query densities: the hand's kinematics and probes, and the object's points for collision."""
+    query densities: the hand's kinematics and probes, and the object's points for collision.
+    surface: (p_WO (m, 3), n_WO (m, 3), SignedDistanceGrid) of an earlier problem on the same
+    features (problem_surface), shared instead of drawn and computed again."""
     kin, probes = hand_setup(learned.hand_id)
-    k = min(config.optimise.collision_points, len(features))
-    sub = np.sort(rng.choice(len(features), k, replace=False))
+    if surface is None:
+        k = min(config.optimise.collision_points, len(features))
+        sub = np.sort(rng.choice(len(features), k, replace=False))
+        p_WO, n_WO, grid = features.p[sub], features.n[sub], None
+    else:
+        p_WO, n_WO, grid = surface
     X_gt = np.linalg.inv(learned.X_WH_g) @ learned.X_WH_t
     opening = learned.hand_model.h_t_ - learned.hand_model.h_g_
-    return Problem(
-        kin, learned.hand_model, query, probes, features.p[sub], features.n[sub], config.optimise, (X_gt, opening)
-    )
+    return Problem(kin, learned.hand_model, query, probes, p_WO, n_WO, config.optimise, (X_gt, opening), grid)
+
+
+def problem_surface(problem: Problem) -> tuple:
+    """(p_WO, n_WO, SignedDistanceGrid): a problem's collision points and their signed distance, for
+    make_problem(surface=) on the same features."""
+    return problem.p_WO, problem.n_WO, problem.scorer.grid
 
 
 def plan(
     learned, points: np.ndarray, normals: np.ndarray, scenario, rng: np.random.Generator, progress=None,
-    features=None,
+    features=None, surface=None,
 ):  # fmt: skip
     """Plans grasps of a learned model on an object's cloud (points, normals in world, (m, 3));
     returns a PlanResult. progress: a pipeline.progress.ProgressBar (or None) for the long stages.
-    features: the cloud's SurfaceFeatures when already computed (a library's plans share them)."""
+    features: the cloud's SurfaceFeatures when already computed, and surface its collision points
+    and signed distance (problem_surface of an earlier plan on them): a library's plans share them."""
     cfg = scenario.planning
     t = {}
     t0 = time.perf_counter()
@@ -113,7 +126,7 @@ def plan(
     query = build_query_densities(learned, features, rng, cfg.query, progress)
     t["query_s"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    problem = make_problem(learned, features, query, cfg, rng)
+    problem = make_problem(learned, features, query, cfg, rng, surface)
     X, q, s, per_link = optimise(problem, rng, progress)
     # No candidate with a link below the table, closed or as open as it arrives.
     openings, clear = arrival_openings(problem, X, q)

@@ -77,32 +77,36 @@ def _patch(d: PoseDensity, m: int, rng: np.random.Generator):
 
 
 class _PointGrid:
-    """The object's points in a grid of cells `radius` wide: called with queries (m, 3), returns
-    (distance (m,), index (m,)) of each one's nearest point closer than radius (inf and len(p) when
-    none is), as a k-d tree's query with distance_upper_bound does, faster for many queries."""
+    """The object's points (and their normals) sorted into a grid of cells `radius` wide. Called with
+    queries (m, 3), returns (distance (m,), index (m,)) of each one's nearest point closer than
+    radius (inf and len(p) when none is), as a k-d tree's query with distance_upper_bound does,
+    faster for many queries."""
 
-    def __init__(self, p: np.ndarray, radius: float):
-        self.p, self.radius = np.ascontiguousarray(p, float), float(radius)
-        self.grid = _compiled.build_grid(self.p, self.radius)
+    def __init__(self, p: np.ndarray, radius: float, n: np.ndarray | None = None):
+        self.radius = float(radius)
+        self.origin, self.dims, self.start, self.order = _compiled.build_grid(np.asarray(p, float), self.radius)
+        # Sorted by cell, so that a column of cells is a run of contiguous points.
+        self.p = np.ascontiguousarray(np.asarray(p, float)[self.order])
+        self.n = None if n is None else np.ascontiguousarray(np.asarray(n, float)[self.order])
 
     def __call__(self, queries: np.ndarray):
         queries = np.ascontiguousarray(queries, float)
-        return _compiled.nearest_within(queries, self.p, *self.grid, self.radius, self.radius)
+        return _compiled.nearest_within(
+            queries, self.p, self.origin, self.dims, self.start, self.order, self.radius, self.radius
+        )
 
 
 def _log_agreement(d, p_WL, R_WL, features, tree, rng, cfg) -> np.ndarray:
     """Returns (K,) log weights: -agreement_scale * the mean cost of the moved patch points, a cost of
     1 for a point with no matching object point and (1 - n . n') / (2 normal_tolerance) for one with."""
     p_LC, n_L = _patch(d, cfg.agreement_points, rng)
-    p = (R_WL @ p_LC.T).transpose(0, 2, 1) + p_WL[:, None, :]  # (K, m, 3)
-    n = (R_WL @ n_L.T).transpose(0, 2, 1)
-    dist, nearest = tree(p.reshape(-1, 3))
-    found = np.isfinite(dist)
-    mismatch = np.ones(len(dist))
-    f = nearest[found]
-    mismatch[found] = 1.0 - np.einsum("ij,ij->i", n.reshape(-1, 3)[found], features.n[f])
-    cost = np.where(found & (mismatch <= cfg.normal_tolerance), mismatch / (2 * cfg.normal_tolerance), 1.0)
-    return -cfg.agreement_scale * cost.reshape(len(p_WL), -1).mean(axis=1)
+    normals = tree.n if tree.n is not None else np.ascontiguousarray(np.asarray(features.n, float)[tree.order])
+    cost = _compiled.patch_agreement(
+        np.ascontiguousarray(p_WL, float), np.ascontiguousarray(R_WL, float), np.ascontiguousarray(p_LC),
+        np.ascontiguousarray(n_L), tree.p, normals, tree.origin, tree.dims, tree.start, tree.radius, tree.radius,
+        float(cfg.normal_tolerance),
+    )  # fmt: skip
+    return -cfg.agreement_scale * cost
 
 
 def build_query_density(contact_model, features: SurfaceFeatures, rng: np.random.Generator, config=None, tree=None):
@@ -111,17 +115,9 @@ def build_query_density(contact_model, features: SurfaceFeatures, rng: np.random
     in a _PointGrid of match_radius, when the caller has one."""
     cfg = config or QueryConfig()
     if cfg.surface_agreement and tree is None:
-        tree = _PointGrid(features.p, cfg.match_radius)
+        tree = _PointGrid(features.p, cfg.match_radius, features.n)
     d = contact_model.density_
     r_model, log_w_model, sigma_r = d.r_, d.log_w_, d.sigma_r_
-
-    def match(f):
-        """(len(f), J) log curvature match of features f against every model kernel, -inf beyond the cut-off."""
-        z = (features.r[f, None, :] - r_model[None, :, :]) / sigma_r
-        d2 = np.sum(z * z, axis=2)
-        logk = log_w_model[None, :] - 0.5 * d2
-        logk[d2 > cfg.curvature_cutoff**2] = -np.inf
-        return logk
 
     # Step 1 draws a feature uniformly and step 2 needs a model kernel within the curvature cut-off:
     # drawing uniformly among the features that have one is the same distribution as drawing again
@@ -135,14 +131,14 @@ def build_query_density(contact_model, features: SurfaceFeatures, rng: np.random
     if len(candidates) == 0:
         raise ValueError(f"link {contact_model.link}: no surface feature matches its contact model")
     chosen_feature = candidates[rng.integers(0, len(candidates), cfg.n_kernels)]
-    logk = match(chosen_feature)
-    peak = logk.max(axis=1)
-    p = np.exp(logk - peak[:, None])
-    total = p.sum(axis=1)
-    cdf = np.cumsum(p, axis=1) / total[:, None]
-    chosen_model = np.minimum((cdf < rng.random(len(chosen_feature))[:, None]).sum(axis=1), len(r_model) - 1)
-    # M_i(r_l) up to the Gaussian's constant, which normalisation removes.
-    log_weight = peak + np.log(total)
+    # Step 2's kernel by inverse transform, and step 4's weight M_i(r_l) up to the Gaussian's
+    # constant, which normalisation removes (one compiled pass per feature over the model kernels).
+    chosen_model, log_weight = _compiled.curvature_draw(
+        np.ascontiguousarray(features.r[chosen_feature], float), np.ascontiguousarray(r_model, float),
+        np.ascontiguousarray(np.broadcast_to(sigma_r, r_model.shape[1:]), float),
+        np.ascontiguousarray(log_w_model, float), float(cfg.curvature_cutoff) ** 2,
+        rng.random(len(chosen_feature)),
+    )  # fmt: skip
     n = len(chosen_feature)
     if cfg.sample_within_kernel:
         p_u, q_u, _ = _draw(d, chosen_model, rng)
@@ -180,7 +176,7 @@ def build_query_densities(model, features: SurfaceFeatures, rng: np.random.Gener
     curvatures some surface feature of the object matches (ValueError when none does).
     progress: called as progress("query densities", links done, links) after each link."""
     cfg = config or QueryConfig()
-    tree = _PointGrid(features.p, cfg.match_radius) if cfg.surface_agreement else None
+    tree = _PointGrid(features.p, cfg.match_radius, features.n) if cfg.surface_agreement else None
     out = {}
     for i, (name, m) in enumerate(model.contact_models.items()):
         if progress is not None:

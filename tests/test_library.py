@@ -86,6 +86,9 @@ def test_the_merged_ranking_is_by_tier_then_normalised_score_and_carries_each_gr
         np.testing.assert_array_equal(q, g.q)
     lines = lp.explain()
     assert len(lines) == len(models) + 1 and lines[-1].strip().startswith("chosen: " + lp.ranking[0].demo)
+    # One cloud, one hand: every plan checks collisions against the same points and signed distance.
+    grids = {id(r.problem.scorer.grid) for r in lp.results.values()}
+    assert len(grids) == 1
 
 
 def test_auto_is_deterministic_for_a_seed(small_library):
