@@ -248,9 +248,12 @@ class CompiledScorer:
     """The tables the fused compiled score (pipeline._compiled.score_batch) reads, packed once per problem.
 
     Kinematics from HandKinematics' steps; every link's query-density kernels sorted into a grid of
-    columns (_compiled.PackedDensities) so that a pose visits only the cells its cut-off reaches; the object's signed distance (m, positive outside; from its cloud and outward normals:
-    the distance to the nearest point, negative where it lies behind that point's tangent plane) on a
-    voxel grid of sdf_spacing, reaching a probe radius and two voxels beyond the cloud.
+    columns (_compiled.PackedDensities) so that a pose visits only the cells its cut-off reaches;
+    the probes in runs of one link each, with the runs' bounding spheres; the object's signed
+    distance (m, positive outside; from its cloud and outward normals: the distance to the nearest
+    point, negative where it lies behind that point's tangent plane) on a voxel grid of
+    sdf_spacing, reaching a probe radius and two voxels beyond the cloud (the problem's own grid
+    when it has one that reaches as far).
     """
 
     def __init__(self, problem: "Problem", sdf_spacing: float = 0.0025):
