@@ -517,3 +517,94 @@ def curvature_draw(r_f, r_model, sigma_r, log_w, cut2, u):
         chosen[i] = pick
         log_total[i] = peak + np.log(total)
     return chosen, log_total
+
+
+@njit(cache=True)
+def vmf_draw(mu, kappa, rng):
+    """(n, 4) one von Mises-Fisher draw on S^3 about each row of mu (n, 4) (kappa > 0), by Wood's
+    (1994) rejection sampler, then the sign flipped at random: the draws of pipeline.density's
+    numpy sampler, in its order (every pending row's beta, then their uniforms, per round; then the
+    normals, then the signs), so that a Generator gives the same samples."""
+    n, p = mu.shape
+    b = (-2.0 * kappa + np.sqrt(4.0 * kappa * kappa + (p - 1.0) ** 2)) / (p - 1.0)
+    x0 = (1.0 - b) / (1.0 + b)
+    c = kappa * x0 + (p - 1.0) * np.log(1.0 - x0 * x0)
+    w = np.empty(n)
+    todo = np.arange(n)
+    while todo.shape[0] > 0:
+        m = todo.shape[0]
+        z = np.empty(m)
+        for i in range(m):
+            z[i] = rng.beta((p - 1.0) / 2.0, (p - 1.0) / 2.0)
+        u = np.empty(m)
+        for i in range(m):
+            u[i] = rng.random()
+        left = 0
+        for i in range(m):
+            ww = (1.0 - (1.0 + b) * z[i]) / (1.0 - (1.0 - b) * z[i])
+            if kappa * ww + (p - 1.0) * np.log(1.0 - x0 * ww) - c >= np.log(u[i]):
+                w[todo[i]] = ww
+            else:
+                todo[left] = todo[i]
+                left += 1
+        todo = todo[:left].copy()
+    v = np.empty((n, p))
+    for i in range(n):
+        for j in range(p):
+            v[i, j] = rng.standard_normal()
+    out = np.empty((n, p))
+    for i in range(n):
+        dot = 0.0
+        for j in range(p):
+            dot += v[i, j] * mu[i, j]
+        norm = 0.0
+        for j in range(p):
+            v[i, j] -= dot * mu[i, j]
+            norm += v[i, j] * v[i, j]
+        norm = np.sqrt(norm)
+        s = np.sqrt(max(1.0 - w[i] * w[i], 0.0))
+        for j in range(p):
+            out[i, j] = w[i] * mu[i, j] + s * v[i, j] / norm
+    for i in range(n):
+        if not rng.random() < 0.5:
+            for j in range(p):
+                out[i, j] = -out[i, j]
+    return out
+
+
+@njit(cache=True)
+def perturb_batch(X_WH, q, step_p, kappa, step_joints, lower, upper, rng):
+    """(X_WH (n, 4, 4), q (n, D)): one annealing proposal per candidate, the wrist moved by step_p
+    times a standard normal (m), turned in the world frame by a vMF(kappa) draw about the identity,
+    the joints moved by step_joints times a standard normal and clipped to [lower, upper]. The draws
+    in pipeline.optimise.perturb's order (positions, the turn's, joints), from the Generator rng."""
+    n, D = q.shape
+    dp = np.empty((n, 3))
+    for i in range(n):
+        for a in range(3):
+            dp[i, a] = rng.standard_normal()
+    identity = np.zeros((n, 4))
+    identity[:, 3] = 1.0
+    dq = vmf_draw(identity, kappa, rng)
+    X = X_WH.copy()
+    q_new = np.empty((n, D))
+    for i in range(n):
+        x, y, z, w = dq[i, 0], dq[i, 1], dq[i, 2], dq[i, 3]
+        R = np.empty((3, 3))
+        R[0, 0] = 1 - 2 * (y * y + z * z)
+        R[0, 1] = 2 * (x * y - z * w)
+        R[0, 2] = 2 * (x * z + y * w)
+        R[1, 0] = 2 * (x * y + z * w)
+        R[1, 1] = 1 - 2 * (x * x + z * z)
+        R[1, 2] = 2 * (y * z - x * w)
+        R[2, 0] = 2 * (x * z - y * w)
+        R[2, 1] = 2 * (y * z + x * w)
+        R[2, 2] = 1 - 2 * (x * x + y * y)
+        for r in range(3):
+            for c in range(3):
+                X[i, r, c] = R[r, 0] * X_WH[i, 0, c] + R[r, 1] * X_WH[i, 1, c] + R[r, 2] * X_WH[i, 2, c]
+            X[i, r, 3] = X_WH[i, r, 3] + step_p * dp[i, r]
+    for i in range(n):
+        for j in range(D):
+            q_new[i, j] = min(max(q[i, j] + step_joints * rng.standard_normal(), lower[j]), upper[j])
+    return X, q_new

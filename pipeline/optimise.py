@@ -23,7 +23,6 @@ from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 
 from pipeline import _compiled
-from pipeline.density import sample_vmf
 
 
 @dataclasses.dataclass
@@ -430,13 +429,12 @@ def perturb(X_WH, q, T, cfg, kin, rng):
     """Returns (X_WH (n, 4, 4), q (n, D)): one annealing proposal for each of n candidates at
     temperature T, the wrist moved by a normal step of cfg.step_p * T (m) and turned by a vMF draw of
     concentration cfg.kappa_step / T^2 (in the world frame), the joints stepped by cfg.step_joints * T
-    (rad) and clamped to their limits (kin: HandKinematics)."""
-    n = len(q)
-    X = X_WH.copy()
-    X[:, :3, 3] += cfg.step_p * T * rng.normal(size=(n, 3))
-    dq = sample_vmf(np.tile([0.0, 0.0, 0.0, 1.0], (n, 1)), cfg.kappa_step / T**2, rng)
-    X[:, :3, :3] = Rotation.from_quat(dq).as_matrix() @ X[:, :3, :3]
-    return X, kin.clamp(q + cfg.step_joints * T * rng.normal(size=q.shape))
+    (rad) and clamped to their limits (kin: HandKinematics). One compiled pass
+    (_compiled.perturb_batch)."""
+    return _compiled.perturb_batch(
+        np.ascontiguousarray(X_WH, float), np.ascontiguousarray(q, float), cfg.step_p * T, cfg.kappa_step / T**2,
+        cfg.step_joints * T, np.asarray(kin.lower, float), np.asarray(kin.upper, float), rng,
+    )  # fmt: skip
 
 
 def anneal(problem: Problem, X_WH, q, rng, steps=None, progress=None):

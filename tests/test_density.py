@@ -79,6 +79,18 @@ def test_vmf_samples_concentrate_as_expected(rng):
     assert np.mean(np.einsum("ij,ij->i", x, mu) < 0) == pytest.approx(0.5, abs=0.02)
 
 
+@pytest.mark.parametrize("kappa", [2.0, 500.0, 50000.0])
+def test_compiled_vmf_draws_are_the_numpy_samplers_for_the_same_generator(kappa):
+    """The annealing's compiled proposal draws its turns with _compiled.vmf_draw: the same samples
+    as sample_vmf from a Generator in the same state, so a seed gives the same grasps either way."""
+    from pipeline import _compiled
+
+    mu = Rotation.random(500, random_state=1).as_quat()
+    a = sample_vmf(mu, kappa, np.random.default_rng(5))
+    b = _compiled.vmf_draw(mu, kappa, np.random.default_rng(5))
+    np.testing.assert_allclose(a, b, atol=1e-12)
+
+
 def test_joint_density_normalises_and_samples(rng):
     d = JointDensity(sigma=[0.1, 0.2]).fit(rng.normal(0, 0.3, (30, 2)), rng.random(30))
     h = rng.uniform(-2, 2, (400_000, 2))

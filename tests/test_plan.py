@@ -180,6 +180,27 @@ def test_fused_score_matches_the_densities_and_the_probes(handle_problem):
     assert (depth > 0).mean() > 0.05  # initial samples often collide
 
 
+def test_the_compiled_proposal_is_the_numpy_one(handle_problem):
+    """perturb (one compiled pass) against the same step written in numpy, from one Generator state:
+    the wrist's normal step, its vMF turn in the world frame, the joints' step clamped."""
+    from pipeline.density import sample_vmf
+    from pipeline.optimise import initialise, perturb
+
+    problem, _ = handle_problem
+    cfg, kin = problem.config, problem.kin
+    X_WH, q = initialise(problem, 300, np.random.default_rng(8))
+    T = 0.4
+    X, qq = perturb(X_WH, q, T, cfg, kin, np.random.default_rng(9))
+    rng = np.random.default_rng(9)
+    ref = X_WH.copy()
+    ref[:, :3, 3] += cfg.step_p * T * rng.normal(size=(len(q), 3))
+    turn = sample_vmf(np.tile([0.0, 0.0, 0.0, 1.0], (len(q), 1)), cfg.kappa_step / T**2, rng)
+    ref[:, :3, :3] = Rotation.from_quat(turn).as_matrix() @ X_WH[:, :3, :3]
+    ref_q = kin.clamp(q + cfg.step_joints * T * rng.normal(size=q.shape))
+    np.testing.assert_allclose(X, ref, atol=1e-12)
+    np.testing.assert_allclose(qq, ref_q, atol=1e-15)
+
+
 def test_object_signed_distance_is_outside_positive_inside_negative(handle_problem):
     from scipy.spatial import cKDTree
 
