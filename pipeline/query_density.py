@@ -96,14 +96,14 @@ class _PointGrid:
         )
 
 
-def _log_agreement(d, p_WL, R_WL, features, tree, rng, cfg) -> np.ndarray:
+def _log_agreement(d, p_WL, R_WL, tree, rng, cfg) -> np.ndarray:
     """Returns (K,) log weights: -agreement_scale * the mean cost of the moved patch points, a cost of
-    1 for a point with no matching object point and (1 - n . n') / (2 normal_tolerance) for one with."""
+    1 for a point with no matching object point and (1 - n . n') / (2 normal_tolerance) for one with
+    (tree: the features' _PointGrid, with their normals)."""
     p_LC, n_L = _patch(d, cfg.agreement_points, rng)
-    normals = tree.n if tree.n is not None else np.ascontiguousarray(np.asarray(features.n, float)[tree.order])
     cost = _compiled.patch_agreement(
         np.ascontiguousarray(p_WL, float), np.ascontiguousarray(R_WL, float), np.ascontiguousarray(p_LC),
-        np.ascontiguousarray(n_L), tree.p, normals, tree.origin, tree.dims, tree.start, tree.radius, tree.radius,
+        np.ascontiguousarray(n_L), tree.p, tree.n, tree.origin, tree.dims, tree.start, tree.radius, tree.radius,
         float(cfg.normal_tolerance),
     )  # fmt: skip
     return -cfg.agreement_scale * cost
@@ -153,7 +153,7 @@ def build_query_density(contact_model, features: SurfaceFeatures, rng: np.random
     R_W = R_F @ R_u
     q_W = Rotation.from_matrix(R_W).as_quat()
     if cfg.surface_agreement:
-        log_weight = log_weight + _log_agreement(d, p_W, R_W, features, tree, rng, cfg)
+        log_weight = log_weight + _log_agreement(d, p_W, R_W, tree, rng, cfg)
     weights = np.exp(log_weight - log_weight.max())
     density = PoseDensity(
         sigma_p=cfg.sigma_p,
