@@ -112,7 +112,7 @@ def _log_agreement(d, p_WL, R_WL, tree, rng, cfg) -> np.ndarray:
 def build_query_density(contact_model, features: SurfaceFeatures, rng: np.random.Generator, config=None, tree=None):
     """Returns (PoseDensity of link poses X_WL in world, diagnostics dict) for one link's contact model
     on a novel object's features (in world). Vectorised over kernels. tree: the features' points
-    in a _PointGrid of match_radius, when the caller has one."""
+    and normals in a _PointGrid of match_radius, when the caller has one."""
     cfg = config or QueryConfig()
     if cfg.surface_agreement and tree is None:
         tree = _PointGrid(features.p, cfg.match_radius, features.n)
