@@ -56,6 +56,15 @@ class RefineConfig:
     # Random restarts of each inverse-kinematics solve after the seeded one (they cost time only when a
     # solve fails: at 2, lift poses the arm reaches from elsewhere were refused as unreachable).
     ik_restarts: int = 5
+    # SNOPT's major-iteration limits of the solves with a minimum-distance constraint: the clearance,
+    # and the optional arm_margin more at the grasp. A start that fails runs to the limit (SNOPT's
+    # default, 1000, is 1-6 s with the object's distance queries). Measured on 11 slow trials of
+    # experiment 1: 541 s of refinement, 536 s of it in failed starts (404 s in margin solves, 53 of
+    # 71 failed from every start); every one of 87 successful starts needed at most 500 iterations,
+    # every one of 18 margin ones at most 200. Dropping the margin's restarts instead lost 4 of the
+    # 8 lifts.
+    ik_iterations: int = 500
+    margin_iterations: int = 200
     # Wrist poses checked along the lift (the arm carrying the closed hand must not fold into it).
     lift_samples: int = 2
     # Hand configurations checked against the table along the fingers' closing sweep, as fractions
@@ -128,8 +137,9 @@ def _motion_for(workcell, cfg: RefineConfig, motion, X_WH, q, X_pre, q_open, fin
     # configurations near it.
     if workcell.arm_violation(q_grasp, q_open, cfg.clearance + cfg.arm_margin) is not None:
         q_clear = workcell.resolve_clear(
-            X_WH, q_open, q_grasp, cfg.clearance, cfg.arm_margin, restarts=restarts, rng=rng, near=True
-        )
+            X_WH, q_open, q_grasp, cfg.clearance, cfg.arm_margin, restarts=restarts, rng=rng, near=True,
+            margin_iterations=cfg.margin_iterations,
+        )  # fmt: skip
         q_grasp = q_grasp if q_clear is None else q_clear
     why = workcell.violation(q_grasp, q_open, cfg.clearance, cfg.grasp_penetration, cfg.table_penetration)
     if why is not None:
@@ -287,8 +297,9 @@ def plan_motion(workcell, motion: GraspMotion, cfg: RefineConfig, motion_cfg, re
     # The arm must not touch its own hand (physics collides them), nor the table.
     clearance = cfg.clearance
     q_grasp, why = workcell.solve_arm_clear(
-        motion.X_WH, motion.q_open, home, clearance, restarts, margin=cfg.arm_margin
-    )
+        motion.X_WH, motion.q_open, home, clearance, restarts, margin=cfg.arm_margin,
+        margin_iterations=cfg.margin_iterations,
+    )  # fmt: skip
     if q_grasp is None:
         raise UnreachableError("grasp" + ("" if why == "unreachable" else f" ({why})"))
     q_pre, why = workcell.solve_arm_clear(motion.X_WH_pre, motion.q_open, q_grasp, clearance, restarts, near=True)

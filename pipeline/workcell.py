@@ -11,7 +11,7 @@ from pydrake.geometry import CollisionFilterDeclaration, GeometrySet
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.inverse_kinematics import InverseKinematics
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
-from pydrake.solvers import Solve
+from pydrake.solvers import SnoptSolver, Solve, SolverOptions
 from pydrake.systems.framework import DiagramBuilder
 
 from pipeline.features import voxel_downsample
@@ -103,6 +103,9 @@ class Workcell:
         )
         self.station = station
         self.plant = plant = station.plant
+        # A solve with a clearance that cannot be cleared from its start stops at the refinement's
+        # iteration limit, not SNOPT's default.
+        self.ik_iterations = scenario.refine.ik_iterations
         self.diagram = builder.Build()
         self.free_hand = FreeHand(station.hand, object_model, X_WO)
         inspector = station.scene_graph.model_inspector()
@@ -220,7 +223,7 @@ class Workcell:
 
     def solve_arm_clear(
         self, X_WH, q_hand, q_seed, clearance: float, restarts: int = 4, rng=None, near: bool = False,
-        margin: float = 0.0,
+        margin: float = 0.0, margin_iterations: int | None = None,
     ) -> tuple[np.ndarray | None, str | None]:  # fmt: skip
         """Returns (arm joints, None) that put the wrist at X_WH (4, 4) with the hand at q_hand and keep
         the arm `clearance` from everything (its hand included), or (None, why): "unreachable", or the
@@ -235,19 +238,34 @@ class Workcell:
         if self.arm_violation(q, q_hand, clearance + margin) is None:
             return q, None
         why = self.arm_violation(q, q_hand, clearance)
-        q_clear = self.resolve_clear(X_WH, q_hand, q, clearance, margin, restarts=restarts, rng=rng, near=near)
+        q_clear = self.resolve_clear(
+            X_WH,
+            q_hand,
+            q,
+            clearance,
+            margin,
+            restarts=restarts,
+            rng=rng,
+            near=near,
+            margin_iterations=margin_iterations,
+        )
         if q_clear is not None:
             return q_clear, None
         return (q, None) if why is None else (None, why)
 
     def resolve_clear(
-        self, X_WH, q_hand, q_seed, clearance: float, margin: float, restarts: int = 4, rng=None, near: bool = False
-    ) -> np.ndarray | None:
+        self, X_WH, q_hand, q_seed, clearance: float, margin: float, restarts: int = 4, rng=None, near: bool = False,
+        margin_iterations: int | None = None,
+    ) -> np.ndarray | None:  # fmt: skip
         """Arm joints from q_seed that keep the wrist at X_WH (4, 4), solved with clearance + margin
-        from everything where that succeeds, else with the clearance alone; None when neither leaves
-        the arm `clearance` clear."""
-        for room in ([clearance + margin] if margin > 0 else []) + [clearance]:
-            q_clear = self.solve_ik(X_WH, q_hand, q_seed, room, restarts=restarts, rng=rng, near=near)
+        from everything where that succeeds (within margin_iterations of SNOPT per start; None: the
+        workcell's limit), else with the clearance alone; None when neither leaves the arm
+        `clearance` clear."""
+        tries = ([(clearance + margin, margin_iterations)] if margin > 0 else []) + [(clearance, None)]
+        for room, iterations in tries:
+            q_clear = self.solve_ik(
+                X_WH, q_hand, q_seed, room, restarts=restarts, rng=rng, near=near, iterations=iterations
+            )
             if q_clear is not None and self.arm_violation(q_clear, q_hand, clearance) is None:
                 return q_clear
         return None
@@ -284,11 +302,14 @@ class Workcell:
         restarts: int = 4,
         rng: np.random.Generator | None = None,
         near: bool = False,
+        iterations: int | None = None,
     ) -> np.ndarray | None:
         """Returns arm joints (n_arm,) that put the wrist at X_WH (4, 4) with the hand at q_hand, keeping
         `clearance` between the arm and everything (its hand included), or None. clearance None:
         reachability alone. near: the solution closest to q_seed in joint space (a knot of a path
-        must not jump to another of the arm's redundant configurations: the drives cannot follow)."""
+        must not jump to another of the arm's redundant configurations: the drives cannot follow).
+        iterations: SNOPT's major-iteration limit per start of a solve with a clearance (None: the
+        refinement's ik_iterations)."""
         plant = self.plant
         context = self.set_robot(q_seed, q_hand, "arm")
         ik = InverseKinematics(plant, context, with_joint_limits=True)
@@ -309,13 +330,17 @@ class Workcell:
             W = np.zeros((len(q0), len(q0)))
             W[self.arm_index, self.arm_index] = 1.0
             prog.AddQuadraticErrorCost(W, target, q)
+        options = None
+        if clearance is not None:
+            options = SolverOptions()
+            options.SetOption(SnoptSolver.id(), "Major iterations limit", iterations or self.ik_iterations)
         rng = rng or np.random.default_rng(0)
         seeds = [np.asarray(q_seed, float)] + [rng.uniform(self.lower, self.upper) for _ in range(restarts)]
         for seed in seeds:
             q0[self.arm_index] = seed
             prog.SetInitialGuess(q, q0)
             try:
-                result = Solve(prog)
+                result = Solve(prog, solver_options=options)
             except RuntimeError:
                 # Drake's distance gradient can fail an assertion for two boxes exactly touching
                 # (BoxBoxGradient, e.g. the Allegro's boxes on a box-shaped object); that start

@@ -139,6 +139,11 @@ def test_the_arm_is_solved_clear_of_its_hand():
     q, why = workcell.solve_arm_clear(X, q_hand, home, 0.003, restarts=6)
     assert q is not None, why
     assert workcell.arm_violation(q, q_hand, 0.003) is None
+    # The clearance solve runs within the refinement's iteration limit (a start that cannot be
+    # cleared stops there): at one iteration none of the same starts clears the arm.
+    assert workcell.ik_iterations == scenario.refine.ik_iterations
+    assert workcell.solve_ik(X, q_hand, reach, 0.003, restarts=6, iterations=1) is None
+    assert workcell.solve_ik(X, q_hand, reach, 0.003, restarts=6) is not None
 
 
 @pytest.fixture(scope="module")
