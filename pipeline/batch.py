@@ -248,6 +248,10 @@ def end_orphaned_ray_agents() -> int:
     a raylet); a running Ray's agents, children of its raylet, are left alone. Returns how many."""
     import psutil
 
+    # psutil caches the Process of each PID between calls, and skips (without yielding) a PID that
+    # was reused since: in a long-lived process (a test session that spawns thousands of processes
+    # on a 32768-PID system) a new orphan can sit on a recycled PID and go unseen.
+    psutil.process_iter.cache_clear()
     ended = 0
     for proc in psutil.process_iter(["name", "cmdline", "uids"]):
         try:

@@ -212,6 +212,28 @@ def test_a_rerun_with_another_definition_is_refused_and_a_changed_file_runs_agai
     assert todo == [str(mesh)] and list(older) == [str(mesh)]
 
 
+def test_an_orphan_on_a_recycled_pid_is_ended_too():
+    """psutil caches a Process per PID between process_iter calls and skips a PID it finds reused;
+    in a long session (a test run spawns thousands of processes on 32768 PIDs) an orphan can land
+    on a recycled PID. Here the cache holds the PID's previous owner."""
+    from pipeline.batch import end_orphaned_ray_agents
+
+    if not hasattr(psutil, "_pmap"):
+        pytest.skip("this psutil keeps no process cache")
+    orphan = subprocess.Popen(["bash", "-c", 'exec -a "ray::DashboardAgent" sleep 300'])
+    try:
+        _wait_for(lambda: "ray::DashboardAgent" in " ".join(psutil.Process(orphan.pid).cmdline()), 10)
+        previous = psutil.Process(orphan.pid)
+        previous._create_time = previous.create_time() - 1000.0
+        previous._ident = (previous.pid, previous._create_time)
+        psutil._pmap[orphan.pid] = previous
+        assert end_orphaned_ray_agents() >= 1
+        assert orphan.wait(timeout=10) == -signal.SIGKILL
+    finally:
+        if orphan.poll() is None:
+            orphan.kill()
+
+
 def test_a_new_local_ray_ends_the_agents_a_killed_driver_left():
     """After kill -9 of a driver, Ray's agents outlive it for a minute or two (measured 65-110 s);
     starting a local Ray ends any whose raylet is gone, and only those."""
