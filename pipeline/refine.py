@@ -137,9 +137,8 @@ def _motion_for(workcell, cfg: RefineConfig, motion, X_WH, q, X_pre, q_open, fin
     # configurations near it.
     if workcell.arm_violation(q_grasp, q_open, cfg.clearance + cfg.arm_margin) is not None:
         q_clear = workcell.resolve_clear(
-            X_WH, q_open, q_grasp, cfg.clearance, cfg.arm_margin, restarts=restarts, rng=rng, near=True,
-            margin_iterations=cfg.margin_iterations,
-        )  # fmt: skip
+            X_WH, q_open, q_grasp, cfg.clearance, cfg.arm_margin, restarts=restarts, rng=rng, near=True
+        )
         q_grasp = q_grasp if q_clear is None else q_clear
     why = workcell.violation(q_grasp, q_open, cfg.clearance, cfg.grasp_penetration, cfg.table_penetration)
     if why is not None:
@@ -297,9 +296,8 @@ def plan_motion(workcell, motion: GraspMotion, cfg: RefineConfig, motion_cfg, re
     # The arm must not touch its own hand (physics collides them), nor the table.
     clearance = cfg.clearance
     q_grasp, why = workcell.solve_arm_clear(
-        motion.X_WH, motion.q_open, home, clearance, restarts, margin=cfg.arm_margin,
-        margin_iterations=cfg.margin_iterations,
-    )  # fmt: skip
+        motion.X_WH, motion.q_open, home, clearance, restarts, margin=cfg.arm_margin
+    )
     if q_grasp is None:
         raise UnreachableError("grasp" + ("" if why == "unreachable" else f" ({why})"))
     q_pre, why = workcell.solve_arm_clear(motion.X_WH_pre, motion.q_open, q_grasp, clearance, restarts, near=True)

@@ -104,8 +104,9 @@ class Workcell:
         self.station = station
         self.plant = plant = station.plant
         # A solve with a clearance that cannot be cleared from its start stops at the refinement's
-        # iteration limit, not SNOPT's default.
+        # iteration limits (the clearance's, the optional margin's), not SNOPT's default.
         self.ik_iterations = scenario.refine.ik_iterations
+        self.margin_iterations = scenario.refine.margin_iterations
         self.diagram = builder.Build()
         self.free_hand = FreeHand(station.hand, object_model, X_WO)
         inspector = station.scene_graph.model_inspector()
@@ -223,7 +224,7 @@ class Workcell:
 
     def solve_arm_clear(
         self, X_WH, q_hand, q_seed, clearance: float, restarts: int = 4, rng=None, near: bool = False,
-        margin: float = 0.0, margin_iterations: int | None = None,
+        margin: float = 0.0,
     ) -> tuple[np.ndarray | None, str | None]:  # fmt: skip
         """Returns (arm joints, None) that put the wrist at X_WH (4, 4) with the hand at q_hand and keep
         the arm `clearance` from everything (its hand included), or (None, why): "unreachable", or the
@@ -238,30 +239,18 @@ class Workcell:
         if self.arm_violation(q, q_hand, clearance + margin) is None:
             return q, None
         why = self.arm_violation(q, q_hand, clearance)
-        q_clear = self.resolve_clear(
-            X_WH,
-            q_hand,
-            q,
-            clearance,
-            margin,
-            restarts=restarts,
-            rng=rng,
-            near=near,
-            margin_iterations=margin_iterations,
-        )
+        q_clear = self.resolve_clear(X_WH, q_hand, q, clearance, margin, restarts=restarts, rng=rng, near=near)
         if q_clear is not None:
             return q_clear, None
         return (q, None) if why is None else (None, why)
 
     def resolve_clear(
-        self, X_WH, q_hand, q_seed, clearance: float, margin: float, restarts: int = 4, rng=None, near: bool = False,
-        margin_iterations: int | None = None,
-    ) -> np.ndarray | None:  # fmt: skip
+        self, X_WH, q_hand, q_seed, clearance: float, margin: float, restarts: int = 4, rng=None, near: bool = False
+    ) -> np.ndarray | None:
         """Arm joints from q_seed that keep the wrist at X_WH (4, 4), solved with clearance + margin
-        from everything where that succeeds (within margin_iterations of SNOPT per start; None: the
-        workcell's limit), else with the clearance alone; None when neither leaves the arm
-        `clearance` clear."""
-        tries = ([(clearance + margin, margin_iterations)] if margin > 0 else []) + [(clearance, None)]
+        from everything where that succeeds (within the refinement's margin_iterations of SNOPT per
+        start), else with the clearance alone; None when neither leaves the arm `clearance` clear."""
+        tries = ([(clearance + margin, self.margin_iterations)] if margin > 0 else []) + [(clearance, None)]
         for room, iterations in tries:
             q_clear = self.solve_ik(
                 X_WH, q_hand, q_seed, room, restarts=restarts, rng=rng, near=near, iterations=iterations
