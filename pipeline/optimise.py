@@ -85,6 +85,12 @@ class OptimiseConfig:
     approach_weight: float = 0.0
     # Depth (m) the open hand may graze the object by at the pre-grasp, as refine.approach_penetration.
     approach_tolerance: float = 0.002
+    # Penalty per metre the wrist centre lies outside the arm's reach (pipeline.scene.ArmReach), the
+    # shell narrowed by reach_margin (m) at both sides, for the approach's and the lift's room; 0 turns
+    # the arm's reach off. Without it 77-79% of the annealed candidates of two novel trials of
+    # experiment 1 were out of the LWR's reach, and 11-17 of the 20 clusters refined.
+    reach_weight: float = 2000.0
+    reach_margin: float = 0.02
 
     def with_candidates(self, n: int) -> "OptimiseConfig":
         """A copy that anneals n candidates, drawing as many more initial samples as n is more than
@@ -162,6 +168,9 @@ class Problem:
     # The signed distance of p_WO when already computed (a library's plans on one cloud share it);
     # None builds it.
     grid: object = None
+    # Where the arm can put the wrist (pipeline.scene.ArmReach: outside(X_WH, margin) -> (n,) m);
+    # None: anywhere.
+    reach: object = None
 
     def __post_init__(self):
         self.links = [name for name in self.kin.hand.links if name in self.query]
@@ -325,7 +334,8 @@ def score(problem: Problem, X_WH: np.ndarray, q: np.ndarray) -> tuple[np.ndarray
     """Returns (total (n,), per-link log densities (n, L')) of candidates X_WH (n, 4, 4), q (n, D).
 
     total = log C(q) + sum of floored link log densities - penetration_weight * depth into the object
-    - table_weight * depth below the table, one fused compiled pass over the candidates.
+    - table_weight * depth below the table (one fused compiled pass over the candidates)
+    - reach_weight * the wrist centre's distance outside the arm's reach.
     """
     cfg = problem.config
     per_link, depth, below = problem.scorer(X_WH, problem.kin.full_joints(q), cfg.table_z)
@@ -336,7 +346,10 @@ def score(problem: Problem, X_WH: np.ndarray, q: np.ndarray) -> tuple[np.ndarray
         q_open = problem.kin.clamp(q + opening)
         _, depth_pre, _ = problem.scorer(X_WH @ X_gt, problem.kin.full_joints(q_open), cfg.table_z, densities=False)
         depth = depth + cfg.approach_weight * depth_pre
-    return total - cfg.penetration_weight * depth - cfg.table_weight * below, per_link
+    total = total - cfg.penetration_weight * depth - cfg.table_weight * below
+    if problem.reach is not None and cfg.reach_weight > 0:
+        total = total - cfg.reach_weight * problem.reach.outside(X_WH, cfg.reach_margin)
+    return total, per_link
 
 
 def table_depth(problem: Problem, X_WH: np.ndarray, q: np.ndarray) -> np.ndarray:
@@ -425,6 +438,34 @@ def initialise(problem: Problem, n: int, rng: np.random.Generator) -> tuple[np.n
     return _wrist_from_link(kin, link_index, X_WL, q), q
 
 
+def _initialise_in_reach(problem: Problem, n: int, rng: np.random.Generator, rounds: int = 8):
+    """initialise's (X_WH (n, 4, 4), q (n, D)), every wrist inside the arm's reach (the shell narrowed
+    by reach_margin) where `rounds` draws of n find that many; the rest the least outside of the
+    others. The annealing's steps (millimetres) cannot carry a candidate back into reach from a
+    start 10 cm out, and the score's penalty alone leaves the best n of the initial samples out of
+    reach where the object's poses are symmetric (a tube, a can: as many far-side grasps)."""
+    X, q = initialise(problem, n, rng)
+    reach, margin = problem.reach, problem.config.reach_margin
+    if reach is None or problem.config.reach_weight <= 0:
+        return X, q
+    out = reach.outside(X, margin)
+    inside_X, inside_q = [X[out == 0]], [q[out == 0]]
+    count = len(inside_q[0])
+    for _ in range(rounds - 1):
+        if count >= n:
+            break
+        X_k, q_k = initialise(problem, n, rng)
+        ok = reach.outside(X_k, margin) == 0
+        inside_X.append(X_k[ok])
+        inside_q.append(q_k[ok])
+        count += int(ok.sum())
+    X_in, q_in = np.concatenate(inside_X)[:n], np.concatenate(inside_q)[:n]
+    if len(q_in) < n:
+        rest = np.argsort(out)[np.sort(out) > 0][: n - len(q_in)]
+        X_in, q_in = np.concatenate([X_in, X[rest]]), np.concatenate([q_in, q[rest]])
+    return X_in, q_in
+
+
 def perturb(X_WH, q, T, cfg, kin, rng):
     """Returns (X_WH (n, 4, 4), q (n, D)): one annealing proposal for each of n candidates at
     temperature T, the wrist moved by a normal step of cfg.step_p * T (m) and turned by a vMF draw of
@@ -471,7 +512,7 @@ def optimise(problem: Problem, rng: np.random.Generator, progress=None):
     """Returns (X_WH (c, 4, 4), q (c, D), score (c,), per-link (c, L')) of the annealed candidates,
     best first: initial samples drawn, the best `candidates` kept and annealed."""
     cfg = problem.config
-    X, q = initialise(problem, cfg.initial_samples, rng)
+    X, q = _initialise_in_reach(problem, cfg.initial_samples, rng)
     s, _ = score(problem, X, q)
     keep = np.argsort(-s)[: cfg.candidates]
     X, q, s, per_link = anneal(problem, X[keep], q[keep], rng, progress=progress)

@@ -14,10 +14,12 @@ import numpy as np
 from pipeline.features import compute_features
 from pipeline.grasp_quality import HoldConfig, assess
 from pipeline.grasp_quality import rank as rank_by_holding
+from pipeline.hand import load_hand
 from pipeline.kinematics import hand_geometry
 from pipeline.optimise import LinkProbes, OptimiseConfig, Problem, arrival_openings, cluster, optimise
 from pipeline.placement import place_on_table
 from pipeline.query_density import QueryConfig, build_query_densities
+from pipeline.scene import arm_reach
 from pipeline.verify import VerifyConfig
 
 
@@ -84,12 +86,14 @@ def hand_setup(hand_id: str) -> tuple:
 
 
 def make_problem(
-    learned, features, query: dict, config: PlanConfig, rng: np.random.Generator, surface: tuple | None = None
-) -> Problem:
+    learned, features, query: dict, config: PlanConfig, rng: np.random.Generator, surface: tuple | None = None,
+    reach=None,
+) -> Problem:  # fmt: skip
     """Returns the optimisation problem of a learned model on an object's features (world), given its
     query densities: the hand's kinematics and probes, and the object's points for collision.
     surface: (p_WO (m, 3), n_WO (m, 3), SignedDistanceGrid) of an earlier problem on the same
-    features (problem_surface), shared instead of drawn and computed again."""
+    features (problem_surface), shared instead of drawn and computed again. reach: the arm's
+    (pipeline.scene.ArmReach, see arm_reach_of), None for a hand with no arm."""
     kin, probes = hand_setup(learned.hand_id)
     if surface is None:
         k = min(config.optimise.collision_points, len(features))
@@ -99,7 +103,16 @@ def make_problem(
         p_WO, n_WO, grid = surface
     X_gt = np.linalg.inv(learned.X_WH_g) @ learned.X_WH_t
     opening = learned.hand_model.h_t_ - learned.hand_model.h_g_
-    return Problem(kin, learned.hand_model, query, probes, p_WO, n_WO, config.optimise, (X_gt, opening), grid)
+    return Problem(
+        kin, learned.hand_model, query, probes, p_WO, n_WO, config.optimise, (X_gt, opening), grid, reach
+    )  # fmt: skip
+
+
+def arm_reach_of(scenario):
+    """The ArmReach of the scenario's hand on its arm (pipeline.scene.arm_reach), or None when the
+    hand names no arm."""
+    arm = scenario.arm or load_hand(scenario.hand).arm
+    return arm_reach(scenario.hand, arm) if arm else None
 
 
 def problem_surface(problem: Problem) -> tuple:
@@ -126,7 +139,7 @@ def plan(
     query = build_query_densities(learned, features, rng, cfg.query, progress)
     t["query_s"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    problem = make_problem(learned, features, query, cfg, rng, surface)
+    problem = make_problem(learned, features, query, cfg, rng, surface, arm_reach_of(scenario))
     X, q, s, per_link = optimise(problem, rng, progress)
     # No candidate with a link below the table, closed or as open as it arrives.
     openings, clear = arrival_openings(problem, X, q)
