@@ -20,7 +20,7 @@ from pipeline.learn import learn
 from pipeline.library import learn_library, plan_library
 from pipeline.objects import load_object, object_cloud
 from pipeline.optimise import anneal, cluster, initialise, optimise, perturb
-from pipeline.plan import hand_setup, make_problem, object_pose
+from pipeline.plan import arm_reach_of, hand_setup, make_problem, object_pose
 from pipeline.query_density import build_query_densities
 from pipeline.refine import refine
 from pipeline.workcell import Workcell
@@ -85,7 +85,8 @@ def run_benchmark(scenario, repeats: int = 3, naive_candidates: int = 10, naive_
         query = build_query_densities(learned, features, rng, cfg.query)
         times["query_s"].append(time.perf_counter() - t0)
         t0 = time.perf_counter()
-        problem = make_problem(learned, features, query, cfg, rng)
+        # As plan() makes it: the arm's reach in the score and the initial draw.
+        problem = make_problem(learned, features, query, cfg, rng, reach=arm_reach_of(scenario))
         X, q, s, _ = optimise(problem, rng)
         times["optimise_s"].append(time.perf_counter() - t0)
         t0 = time.perf_counter()
