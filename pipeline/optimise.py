@@ -86,10 +86,14 @@ class OptimiseConfig:
     # Depth (m) the open hand may graze the object by at the pre-grasp, as refine.approach_penetration.
     approach_tolerance: float = 0.002
     # Penalty per metre the wrist centre lies outside the arm's reach (pipeline.scene.ArmReach), the
-    # shell narrowed by reach_margin (m) at both sides, for the approach's and the lift's room; 0 turns
-    # the arm's reach off. Without it 77-79% of the annealed candidates of two novel trials of
-    # experiment 1 were out of the LWR's reach, and 11-17 of the 20 clusters refined.
-    reach_weight: float = 2000.0
+    # shell narrowed by reach_margin (m) at both sides, for the approach's and the lift's room; above
+    # 0 the initial samples are drawn inside it too. Off by default, as measured: without it 77-79% of
+    # the annealed candidates of two novel trials of experiment 1 were out of the LWR's reach, and at
+    # 2000 the refinement's unreachable rejections over experiment 1 fell 162 -> 34 and trials with
+    # no feasible candidate 5 -> 2, but the lifts did not rise (novel 45/63 both, training 30 -> 29 of
+    # 30, bench-batch 15 -> 14 of 24), a plan took 0.1-0.6 s longer (the draw's rounds), and the
+    # glass rim's self-transfer landed 10.6 mm off at one of 8 seeds (at most 5.5 mm off without).
+    reach_weight: float = 0.0
     reach_margin: float = 0.02
 
     def with_candidates(self, n: int) -> "OptimiseConfig":

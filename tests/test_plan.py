@@ -227,9 +227,9 @@ def test_object_signed_distance_is_outside_positive_inside_negative(handle_probl
 
 
 def test_the_annealed_wrists_stay_within_the_arm_s_reach(pinch):
-    """With the arm's reach in the score (the default) every annealed candidate's wrist centre is
-    inside the LWR's shell, narrowed by the margin; with reach_weight 0 the symmetric bottle gives
-    grasps from its far side too, beyond the arm (measured: 32% of them)."""
+    """With the arm's reach in the score (reach_weight > 0) every annealed candidate's wrist centre is
+    inside the LWR's shell, narrowed by the margin; with reach_weight 0 (the default) the symmetric
+    bottle gives grasps from its far side too, beyond the arm (measured: 32% of them)."""
     import dataclasses
 
     from pipeline.scene import arm_reach
@@ -238,8 +238,9 @@ def test_the_annealed_wrists_stay_within_the_arm_s_reach(pinch):
     # The bottle 15 cm farther from the arm than it was demonstrated: its far side is beyond reach.
     p = p + np.array([0.15, 0.0, 0.0])
     reach = arm_reach("dlr_hit_2", "kuka_lwr4")
-    cfg = scenario.planning.optimise
-    on = plan(learned, p, n, scenario, np.random.default_rng(3))
+    cfg = dataclasses.replace(scenario.planning.optimise, reach_weight=2000.0)
+    on = dataclasses.replace(scenario, planning=dataclasses.replace(scenario.planning, optimise=cfg))
+    on = plan(learned, p, n, on, np.random.default_rng(3))
     assert reach.outside(on.X_WH, cfg.reach_margin).max() < 1e-9
     off_cfg = dataclasses.replace(cfg, reach_weight=0.0)
     off = dataclasses.replace(scenario, planning=dataclasses.replace(scenario.planning, optimise=off_cfg))
