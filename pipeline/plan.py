@@ -110,7 +110,9 @@ def make_problem(
 
 def arm_reach_of(scenario):
     """The ArmReach of the scenario's hand on its arm (pipeline.scene.arm_reach), or None when the
-    hand names no arm."""
+    hand names no arm or the optimiser leaves the reach out (reach_weight 0: no plant to read)."""
+    if scenario.planning.optimise.reach_weight <= 0:
+        return None
     arm = scenario.arm or load_hand(scenario.hand).arm
     return arm_reach(scenario.hand, arm) if arm else None
 
