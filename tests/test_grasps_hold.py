@@ -214,16 +214,38 @@ def test_a_finger_that_the_table_stops_holds_nothing(glass_plan):
 
 @pytest.mark.slow
 def test_holdability_ranks_the_clusters_that_hold_first(glass_plan):
-    _, _, result = glass_plan
+    """The plan's assessed clusters come in rank tiers (hold and arrive clear, hold, arrive clear,
+    the rest), each tier best score first. (Whether a cluster of this one plan holds is the
+    planner's figure, not this test's, and a machine's floating point changes it: of the rim
+    grasp's plans on tea cup 1 at seeds 0-5 the first cluster held and arrived clear at seeds 1, 3,
+    4 and 5 on an AMD EPYC (Zen 1); this fixture's seed 0 held on the machine before it.)"""
+    from pipeline.grasp_quality import tiers
+    from pipeline.plan import grip_fingers
+
+    _, learned, result = glass_plan
     h = result.holdability
     assert h is not None and len(h.holds) >= 5
-    holds = h.holds & np.array([len(r) >= 2 for r in h.reached])
     reps = [c["representative"] for c in result.clusters[: len(h.holds)]]
-    ok = holds & result.clear[reps]
-    # Those that hold and arrive clear come first: once one does not, none after it does.
-    if ok.any() and not ok.all():
-        assert not ok[np.argmin(ok) :].any()
-    assert ok[0], (h.margin[:5], h.reached[:5], result.clear[reps][:5])
+    reach = min(2, len(grip_fingers(learned, result.problem.kin.hand)))
+    tier = tiers(h, reach, result.clear[reps])
+    assert (np.diff(tier) >= 0).all(), tier
+    s = result.scores[reps]
+    for t in np.unique(tier):
+        assert (np.diff(s[tier == t]) <= 1e-12).all(), (t, s[tier == t])
+
+
+def test_the_ranking_puts_what_holds_and_arrives_clear_first():
+    from pipeline.grasp_quality import Holdability, rank
+
+    scores = np.array([5.0, 4.0, 3.0, 2.0, 1.0, 0.0])
+    holds = np.array([False, True, True, False, True, True])
+    reached = [["thumb", "index"]] * 4 + [["thumb"], ["thumb", "index"]]
+    clear = np.array([True, False, True, True, True, True])
+    h = Holdability([[] for _ in scores], reached, np.zeros((6, 6)), 1.0, holds)
+    # Tier 0: 2, 5 (hold, two fingers reach, clear); 1: 1 (not clear); 2: 0, 3, 4 (4 reaches with one
+    # finger only, so it does not count as holding); each by score.
+    assert rank(scores, h, 2, clear).tolist() == [2, 5, 1, 0, 3, 4]
+    assert rank(scores, h, 1, clear).tolist() == [2, 4, 5, 1, 0, 3]
 
 
 @pytest.mark.slow

@@ -63,7 +63,10 @@ def test_the_standalone_page_draws_in_a_browser(inspected, tmp_path):
         if os.environ.get("CI") == "true":
             pytest.fail("CI=true, but chromium is missing: `make test` installs it (apt-get install chromium)")
         pytest.skip("chromium is not installed (apt-get install chromium); the browser check did not run")
-    shot = browser.screenshot(page.as_uri(), tmp_path / "inspect.png", wait_ms=6000)
+    # The page (7 MB of scene) takes most of the time to parse, not to draw: on a slower 2-core
+    # machine (AMD EPYC, Zen 1) 84 s at 1 s of virtual time, 135 s at 6 s, 285 s with the test
+    # suite beside it; the scene is drawn alike at both (171 and 169 colours, 39% and 38% coloured).
+    shot = browser.screenshot(page.as_uri(), tmp_path / "inspect.png", wait_ms=1000, timeout_s=400)
     colours, coloured = browser.colour_count(shot)
     print(f"screenshot: {colours} colours, {coloured:.0%} of the pixels not background grey")
     # An empty page: a grey gradient (a handful of colours, nothing coloured).
