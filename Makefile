@@ -10,12 +10,13 @@ setup:
 demo: setup
 	$(BIN)/grasp-transfer demo --out results
 
-# The browser test screenshots Meshcat pages with Debian's chromium, installed here when root.
+# The browser test screenshots Meshcat pages with Debian's chromium, installed here when root. The
+# tests run on every core (pytest-xdist); the Ray tests share one worker (their xdist_group).
 test:
 	@VENV=$(VENV) OPTIONAL_APT=chromium bash scripts/setup.sh
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n auto --dist loadgroup
 
 lint: setup
 	$(BIN)/ruff check .

@@ -63,6 +63,8 @@ COLUMNS = (
     ("mass_scale", "float64"),
     ("verify_s", "float64"),
     ("verified", "bool_"),
+    # Planning rounds run (1, and one more each time the checks left nothing to execute).
+    ("plans", "int64"),
     ("disturbances_survived", "int64"),
     # With --demo auto (the hand's whole library): the demonstration whose grasp was executed.
     ("chosen_demo", "string"),
@@ -215,6 +217,7 @@ def run_object(scenario_yaml: str, learned, demo, object_id: str, seed: int, par
             mass_scale=float(t.mass_scale),
             verify_s=float(t.verify_s),
             verified=t.verified,
+            plans=int(t.plans),
             disturbances_survived=t.disturbances_survived,
             chosen_demo=t.chosen_demo,
         )

@@ -154,6 +154,8 @@ def _scenario(args):
         scenario.hand = load_demonstration(args.demo).hand
     if getattr(args, "verify", None) is not None:
         scenario.planning.verify.candidates = args.verify
+    if getattr(args, "replans", None) is not None:
+        scenario.planning.verify.replans = args.replans
     for flag, field in (("scale", "scale"), ("mass", "mass_kg"), ("density", "density")):
         if getattr(args, flag, None) is not None:
             setattr(scenario.user_mesh, field, getattr(args, flag))
@@ -165,6 +167,11 @@ def _add_verify_arg(p: argparse.ArgumentParser) -> None:
         "--verify", type=_at_least(0), metavar="K",
         help="simulate the K best feasible candidates on the object as perceived and execute the first that holds "
         "(default: the scenario's, 5; 0: execute the best feasible candidate as it is)",
+    )  # fmt: skip
+    p.add_argument(
+        "--replans", type=_at_least(0), metavar="R",
+        help="plan again on the same cloud, up to R times, when a plan leaves nothing to execute (no feasible "
+        "candidate, or none of the K that holds; default: the scenario's, 1; 0: one plan)",
     )  # fmt: skip
 
 

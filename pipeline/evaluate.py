@@ -155,6 +155,8 @@ class Trial:
     # perceived object (None: not verified).
     verify_s: float = 0.0
     verified: bool | None = None
+    # Planning rounds run: 1, and one more each time the checks left nothing to execute (verify.replans).
+    plans: int = 1
     # Planning with the hand's whole library (--demo auto): the demonstration whose grasp was
     # executed, each library demonstration's best {name: [normalised score, rank tier]}
     # (pipeline.library), and why the executed one was chosen. None otherwise.
@@ -254,6 +256,33 @@ def run_trial(
     )[0]
 
 
+def _verify(scenario, workcell, candidates, refined, result, p, partial, demo, kin, rng):
+    """(refined, verified, seconds): simulates the feasible candidates, best first, on the object as
+    perceived, and returns the first that holds there (verified True), or, when none of
+    verify.candidates does, the best-ranked feasible one (verified False); verified None when
+    nothing was simulated (no feasible candidate, or verification off). Each next feasible
+    candidate is refined only when the one before it failed."""
+    verify_cfg = scenario.planning.verify
+    if verify_cfg.candidates <= 0 or refined.plan is None:
+        return refined, None, 0.0
+    t0 = time.perf_counter()
+    first, current, tried, verified = refined, refined, 0, False
+    rejected = list(refined.rejected)
+    with Verifier(scenario, result.grid, p, partial, rng) as verifier:
+        while current.plan is not None and tried < verify_cfg.candidates:
+            tried += 1
+            if verifier.holds(current.plan):
+                verified = True
+                break
+            current = refine(
+                workcell, candidates, demo, kin, scenario.refine, scenario.motion, rng, start=current.cluster + 1
+            )
+            rejected += current.rejected
+    chosen = current if verified else first
+    chosen = dataclasses.replace(chosen, rejected=rejected if verified else first.rejected)
+    return chosen, verified, time.perf_counter() - t0
+
+
 def run_trial_detailed(
     scenario, learned, demo, object_id, seed, method="transfer", pose_noise=None, meshcat=None, partial=False,
     progress=None, split=None, library=None,
@@ -282,12 +311,16 @@ def run_trial_detailed(
     p = n = result = None
     # Where the robot perceives the object: everything before execution sees it there.
     X_seen = _pose_noise(rng, *pose_noise, _bbox_centre(model, X_WO)) @ X_WO
+    verify_cfg = scenario.planning.verify
+
+    def plan_once():
+        if library:
+            return plan_library(library, p, n, scenario, rng, progress)
+        return plan(learned, p, n, scenario, rng, progress)
+
     if method == "transfer":
         p, n = perceive(model, X_seen, rng, partial, scenario.sensing, cfg.cloud_spacing)
-        if library:
-            result = plan_library(library, p, n, scenario, rng, progress)
-        else:
-            result = plan(learned, p, n, scenario, rng, progress)
+        result = plan_once()
         candidates = result.candidates()
     elif method == "baseline":
         if demo is None:
@@ -304,31 +337,37 @@ def run_trial_detailed(
         workcell = Workcell(scenario, cloud_obstacle_sdf(p), None)
     else:
         workcell = Workcell(scenario, str(model.sdf_path), X_seen)
-    verify_cfg = scenario.planning.verify
     refined = refine(workcell, candidates, demo, kin, scenario.refine, scenario.motion, rng)
-    verify_s, verified = 0.0, None
-    if method == "transfer" and verify_cfg.candidates > 0 and refined.plan is not None:
-        # Simulate the feasible candidates, best first, on the object as perceived; execute the first
-        # that holds there (or, when none of verify.candidates does, the best-ranked feasible one).
-        # Each next feasible candidate is refined only when the one before it failed.
+    refine_s, verify_s, verified, plans = refined.refine_s, 0.0, None, 1
+    if method == "transfer":
 
-        t0 = time.perf_counter()
-        first, current, tried = refined, refined, 0
-        rejected = list(refined.rejected)
-        with Verifier(scenario, result.grid, p, partial, rng) as verifier:
-            while current.plan is not None and tried < verify_cfg.candidates:
-                tried += 1
-                if verifier.holds(current.plan):
-                    verified = True
-                    break
-                current = refine(
-                    workcell, candidates, demo, kin, scenario.refine, scenario.motion, rng, start=current.cluster + 1
-                )
-                rejected += current.rejected
-        chosen = current if verified else first
-        refined = dataclasses.replace(chosen, rejected=rejected if verified else first.rejected)
-        verified = bool(verified)
-        verify_s = time.perf_counter() - t0
+        def nothing_to_execute(refined, verified) -> bool:
+            return refined.plan is None or (verify_cfg.candidates > 0 and not verified)
+
+        refined, verified, verify_s = _verify(
+            scenario, workcell, candidates, refined, result, p, partial, demo, kin, rng
+        )
+        fallback = (result, refined, verified)
+        # When the planner's own checks leave nothing to execute (no feasible candidate, or none that
+        # holds on the object as perceived), it plans again on the same cloud: the optimiser's next
+        # restarts, from the trial's stream. Measured on experiment 1 (one plan each): verified grasps
+        # lifted in 38 of 39 novel trials, unverified ones in 3 of 17, and 7 had no feasible candidate;
+        # verifying deeper in the same plan gained 1 of 18, its feasible candidates used up.
+        while nothing_to_execute(refined, verified) and plans <= verify_cfg.replans:
+            plans += 1
+            t0 = time.perf_counter()
+            result = plan_once()
+            candidates = result.candidates()
+            plan_s += time.perf_counter() - t0
+            refined = refine(workcell, candidates, demo, kin, scenario.refine, scenario.motion, rng)
+            refine_s += refined.refine_s
+            refined, verified, s = _verify(scenario, workcell, candidates, refined, result, p, partial, demo, kin, rng)
+            verify_s += s
+            if fallback[1].plan is None and refined.plan is not None:
+                fallback = (result, refined, verified)
+        if nothing_to_execute(refined, verified):
+            # None verified: the first plan's best-ranked feasible candidate (or the first feasible).
+            result, refined, verified = fallback
     base = dict(
         object=object_id,
         demo=demo.name if demo is not None else AUTO,
@@ -337,7 +376,7 @@ def run_trial_detailed(
         seed=seed,
         method=method,
         plan_s=plan_s,
-        refine_s=refined.refine_s,
+        refine_s=refine_s,
         rest_pose=rest,
         yaw_deg=yaw,
         candidates_rejected=len(refined.rejected),
@@ -346,6 +385,7 @@ def run_trial_detailed(
         mass_scale=physics.mass_scale,
         verify_s=verify_s,
         verified=verified,
+        plans=plans,
     )
     if library and method == "transfer":
         base["type_scores"] = {d: [round(g.normalised, 3), g.tier] for d, g in result.best_by_type().items()}

@@ -1,6 +1,7 @@
 """Writing results so that nothing half-written is ever left: a file or a folder appears whole or not at all."""
 
 import contextlib
+import fcntl
 import os
 import shutil
 import tempfile
@@ -67,3 +68,18 @@ def atomic_folder(folder: Path):
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
+
+
+@contextlib.contextmanager
+def locked(path: Path):
+    """Holds an exclusive lock on the file `path` (made if absent) while the block runs: processes
+    that share a cache (parallel tests, Ray workers on one machine) prepare an entry one at a time,
+    the second finding the first's finished entry instead of removing it half-read."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "a") as f:
+        fcntl.flock(f, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(f, fcntl.LOCK_UN)

@@ -33,6 +33,9 @@ class VerifyConfig:
     # executed (0: none, the first feasible candidate is executed as it is). Measured on the Allegro's
     # YCB trials: 7 of 10 verified grasps lifted, 1 of 9 when none of 3 candidates verified.
     candidates: int = 5
+    # Planning rounds more, on the same cloud, when one leaves nothing to execute: no feasible
+    # candidate, or (verification on) none that holds on the perceived object. 0: one plan only.
+    replans: int = 1
     # The perceived object's nominal density (kg/m^3, over its cloud's convex hull), and the physics
     # it must hold in, [friction, factor on the nominal mass] each: the corners of household objects'
     # range that fail grasps. Low friction with a heavy object lets it slide out; high friction keeps

@@ -14,6 +14,9 @@ from pipeline.batch import ResultStore, find_objects, object_seed, plan_batch, r
 from pipeline.errors import UserError
 from pipeline.random_objects import KINDS, random_object, write_random_objects
 
+# One worker runs the Ray tests in turn under pytest-xdist (`make test`): one local cluster at a time.
+pytestmark = pytest.mark.xdist_group("ray")
+
 SMALL = "{planning: {optimise: {candidates: 60, initial_samples: 600, steps: 40}, query: {n_kernels: 2000}}}"
 
 

@@ -1,5 +1,6 @@
 """From candidate to lifted object (issue 6): refinement, the joint-space plan, execution by physics."""
 
+import copy
 import dataclasses
 
 import pytest
@@ -41,6 +42,18 @@ def test_object_out_of_reach_is_a_named_failure(rim):
     t = run_trial(scenario, learned, far, "tea_cup_1", seed=0)
     assert not t.success and t.failure_mode == "unreachable", (t.failure_mode, t.rejections)
     assert t.sim_s == 0.0 and set(t.rejections) == {"unreachable"}
+
+
+def test_the_planner_plans_again_when_nothing_verifies(rim):
+    """Verification physics no grasp passes (the perceived cup 200 times its nominal mass): each plan
+    leaves nothing verified, so the planner plans once more on the same cloud (replans 1), then
+    executes the first plan's best-ranked feasible candidate, unverified, by physics."""
+    scenario, demo, learned = rim
+    sc = copy.deepcopy(scenario)
+    sc.planning.verify = dataclasses.replace(sc.planning.verify, candidates=1, replans=1, physics=[[0.5, 200.0]])
+    t = run_trial(sc, learned, demo, "tea_cup_1", seed=2)
+    assert t.plans == 2 and t.verified is False, (t.plans, t.verified, t.failure_mode)
+    assert t.sim_s > 0 and t.verify_s > 0
 
 
 @pytest.mark.slow

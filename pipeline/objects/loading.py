@@ -19,7 +19,7 @@ import yaml
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
 from pipeline.errors import UserError
-from pipeline.files import write_text_atomically
+from pipeline.files import locked, write_text_atomically
 from pipeline.objects.decomposition import COACD_TIMEOUT_S, decompose
 from pipeline.objects.model import Catalog, Decomposition, ObjectModel
 from pipeline.objects.repair import load_mesh_file, make_watertight
@@ -138,6 +138,44 @@ def _ycb_info(sdf: Path) -> tuple[Path, str, float, str]:
     return mesh_path, text, float(mass.text) if mass is not None else 0.0, model.get("name")
 
 
+def _prepare(folder, loaded, name, spec, decomposition, mass, density, visual_uri, simulation) -> None:
+    """Makes a loaded user mesh watertight, decomposes it, checks its resting poses and writes the
+    cache entry `folder` (nothing half-made stays there)."""
+    # Preparing takes seconds to minutes: each stage says so on stderr, with the time so far.
+    t_prepare = time.perf_counter()
+
+    def stage(what: str) -> None:
+        print(f"preparing {name}: {what} ({time.perf_counter() - t_prepare:.1f} s)", file=sys.stderr, flush=True)
+
+    stage("making the surface watertight")
+    mesh = make_watertight(loaded)
+    stage(f"convex decomposition (CoACD, at most {COACD_TIMEOUT_S:.0f} s a try)")
+    try:
+        parts, seconds = decompose(mesh, decomposition)
+    except UserError as e:
+        raise UserError(f"{spec}: {e}") from None
+    stage(f"{len(parts)} convex parts; checking the resting poses in simulation")
+    if mass <= 0:
+        mass = float(mesh.volume * density)
+    meta = {
+        "id": name,
+        "name": name,
+        "source": spec,
+        "mass_kg": mass,
+        "extents_m": [float(x) for x in mesh.extents],
+        "parts": len(parts),
+        "decomposition_s": round(seconds, 2),
+        "rest": "stable",
+    }
+    write_object_folder(folder, name, mesh, parts, mass, meta, visual_uri=visual_uri)
+    try:
+        settled_meta(folder, name, "stable", mass, meta, simulation)
+    except BaseException:
+        shutil.rmtree(folder, ignore_errors=True)  # nothing half-made stays in the cache
+        raise
+    stage("done")
+
+
 def load_object(
     spec: str,
     scale: float = 1.0,
@@ -185,43 +223,19 @@ def load_object(
     key = hashlib.sha256(raw + settings_text.encode()).hexdigest()[:16]
     folder = cache_dir() / f"{name}-{key}"
     meta_path = folder / "meta.json"
-    if not meta_path.is_file():
-        loaded = load_mesh_file(path, scale)
-        # Preparing takes seconds to minutes: each stage says so on stderr, with the time so far.
-        t_prepare = time.perf_counter()
 
-        def stage(what: str) -> None:
-            print(f"preparing {name}: {what} ({time.perf_counter() - t_prepare:.1f} s)", file=sys.stderr, flush=True)
+    def prepared() -> dict:
+        meta = json.loads(meta_path.read_text()) if meta_path.is_file() else {}
+        return meta if meta.get("rest_poses") else {}  # none: not prepared, or interrupted
 
-        stage("making the surface watertight")
-        mesh = make_watertight(loaded)
-        stage(f"convex decomposition (CoACD, at most {COACD_TIMEOUT_S:.0f} s a try)")
-        try:
-            parts, seconds = decompose(mesh, s)
-        except UserError as e:
-            raise UserError(f"{spec}: {e}") from None
-        stage(f"{len(parts)} convex parts; checking the resting poses in simulation")
-        if mass <= 0:
-            mass = float(mesh.volume * density)
-        meta = {
-            "id": name,
-            "name": name,
-            "source": spec,
-            "mass_kg": mass,
-            "extents_m": [float(x) for x in mesh.extents],
-            "parts": len(parts),
-            "decomposition_s": round(seconds, 2),
-            "rest": "stable",
-        }
-        write_object_folder(folder, name, mesh, parts, mass, meta, visual_uri=visual_uri)
-        try:
-            settled_meta(folder, name, "stable", mass, meta, simulation)
-        except BaseException:
-            shutil.rmtree(folder, ignore_errors=True)  # nothing half-made stays in the cache
-            raise
-        stage("done")
-    meta = json.loads(meta_path.read_text())
-    if not meta.get("rest_poses"):  # an interrupted earlier preparation
-        shutil.rmtree(folder, ignore_errors=True)
-        return load_object(spec, scale, density, settings, mass, simulation)
+    meta = prepared()
+    if not meta:
+        loaded = load_mesh_file(path, scale)  # a bad mesh fails here, before anything is written
+        # One process prepares an entry at a time; the others wait, then read what it wrote.
+        with locked(cache_dir() / f".{name}-{key}.lock"):
+            meta = prepared()
+            if not meta:
+                shutil.rmtree(folder, ignore_errors=True)
+                _prepare(folder, loaded, name, spec, s, mass, density, visual_uri, simulation)
+                meta = prepared()
     return load_folder(folder, name, spec, meta["name"], "stable", meta["mass_kg"], meta["decomposition_s"], meta)
