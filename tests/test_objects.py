@@ -236,6 +236,24 @@ def test_cli_object_errors_are_one_line_exit_2(tmp_path, cache):
     assert info["extents_m"] == pytest.approx([0.08, 0.08, 0.095], abs=2e-3) and info["rest_poses"] >= 1
 
 
+def test_two_processes_preparing_one_mesh_make_one_cache_entry(tmp_path, cache):
+    """Parallel processes (tests, Ray workers) asking for the same user mesh at once: one prepares
+    it, the other waits for it and reads the finished entry; both load the same object."""
+    box = tmp_path / "box.stl"
+    trimesh.creation.box([0.07, 0.05, 0.04]).export(box)
+    env = dict(__import__("os").environ, GRASP_TRANSFER_CACHE=str(cache))
+    cmd = [sys.executable, "-m", "pipeline.cli", "object", str(box), "--json", "-"]
+    procs = [subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env) for _ in "ab"]
+    out = [p.communicate(timeout=600) for p in procs]
+    assert all(p.returncode == 0 for p in procs), [e for _, e in out]
+    # Exactly one of them decomposed the mesh; both report the same object.
+    assert sum("convex decomposition" in e for _, e in out) == 1, [e for _, e in out]
+    a, b = (json.loads(o) for o, _ in out)
+    a.pop("prepared_s"), b.pop("prepared_s")  # each command's own time
+    assert a == b
+    assert len([p for p in (cache / "objects").iterdir() if p.is_dir()]) == 1
+
+
 def test_the_convex_decomposition_runs_apart_and_a_failure_is_one_line():
     """CoACD runs in a child process: its parts come back from there, and a run past the time limit
     (as a native crash would) gives a one-line UserError after one retry with coarser settings,
