@@ -352,7 +352,8 @@ def run_trial_detailed(
         # holds on the object as perceived), it plans again on the same cloud: the optimiser's next
         # restarts, from the trial's stream. Measured on experiment 1 (one plan each): verified grasps
         # lifted in 38 of 39 novel trials, unverified ones in 3 of 17, and 7 had no feasible candidate;
-        # verifying deeper in the same plan gained 1 of 18, its feasible candidates used up.
+        # verifying deeper in the same plan gained 1 of 18, its feasible candidates used up. One
+        # replan: 8 of 96 trials gained, none lost (README, Measured here).
         while nothing_to_execute(refined, verified) and plans <= verify_cfg.replans:
             plans += 1
             t0 = time.perf_counter()
