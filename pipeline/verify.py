@@ -35,6 +35,8 @@ class VerifyConfig:
     candidates: int = 5
     # Planning rounds more, on the same cloud, when one leaves nothing to execute: no feasible
     # candidate, or (verification on) none that holds on the perceived object. 0: one plan only.
+    # Measured on experiment 1 (README): 1 replan lifted 48/63 novel against 41/63 with none; 3
+    # lifted 49/63, at three to six times the time of the trials that replan.
     replans: int = 1
     # The perceived object's nominal density (kg/m^3, over its cloud's convex hull), and the physics
     # it must hold in, [friction, factor on the nominal mass] each: the corners of household objects'
