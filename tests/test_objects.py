@@ -1,6 +1,7 @@
 """Objects: bundled stand-ins, Drake's YCB objects and user meshes, graspable in Drake."""
 
 import json
+import os
 import subprocess
 import sys
 
@@ -216,7 +217,7 @@ def test_cli_objects_lists_bundled_and_ycb():
 def test_cli_object_errors_are_one_line_exit_2(tmp_path, cache):
     mm = tmp_path / "mug_in_mm.stl"
     trimesh.creation.cylinder(radius=40.0, height=95.0).export(mm)
-    env = dict(__import__("os").environ, GRASP_TRANSFER_CACHE=str(cache))
+    env = dict(os.environ, GRASP_TRANSFER_CACHE=str(cache))
     for args, needle in (([str(mm)], "--scale 0.001"), ([str(tmp_path / "nope.obj")], "not a bundled id")):
         r = subprocess.run(
             [sys.executable, "-m", "pipeline.cli", "object", *args], capture_output=True, text=True, env=env
@@ -241,7 +242,7 @@ def test_two_processes_preparing_one_mesh_make_one_cache_entry(tmp_path, cache):
     it, the other waits for it and reads the finished entry; both load the same object."""
     box = tmp_path / "box.stl"
     trimesh.creation.box([0.07, 0.05, 0.04]).export(box)
-    env = dict(__import__("os").environ, GRASP_TRANSFER_CACHE=str(cache))
+    env = dict(os.environ, GRASP_TRANSFER_CACHE=str(cache))
     cmd = [sys.executable, "-m", "pipeline.cli", "object", str(box), "--json", "-"]
     procs = [subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env) for _ in "ab"]
     out = [p.communicate(timeout=600) for p in procs]
