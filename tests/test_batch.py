@@ -74,7 +74,9 @@ def test_random_objects_are_graspable_sizes_and_repeatable():
 
 def _batch(out, objects, *extra):
     cmd = [sys.executable, "-m", "pipeline.cli", "batch", "--demo", "power-coke_bottle", "--objects", str(objects)]
-    cmd += ["--out", str(out), "--workers", "2", "--scenario-text", SMALL, *extra]
+    # Without verification or replans: the test is of Ray's recovery, and each object takes a third
+    # of the time (on 2 cores, beside another test worker, two results once took over 300 s).
+    cmd += ["--out", str(out), "--workers", "2", "--scenario-text", SMALL, "--verify", "0", "--replans", "0", *extra]
     return subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
 
 
@@ -136,7 +138,7 @@ def test_batch_loses_a_worker_and_its_driver_and_ends_with_one_result_per_object
         assert listening and all(_loopback(ip) for ip in listening), listening
         victim.kill()
         # 2. Kill the driver (and its Ray) once two results are on disk.
-        _wait_for(lambda: len(list((out / "results").glob("*.parquet"))) >= 2, 300)
+        _wait_for(lambda: len(list((out / "results").glob("*.parquet"))) >= 2, 480)
         os.killpg(proc.pid, signal.SIGKILL)
         proc.wait(timeout=60)
     finally:

@@ -4,6 +4,7 @@ import json
 import os
 import subprocess
 import sys
+import time
 
 import numpy as np
 import pytest
@@ -269,6 +270,57 @@ def test_the_convex_decomposition_runs_apart_and_a_failure_is_one_line():
     with pytest.raises(UserError) as e:
         decompose(box, timeout_s=0.0)
     assert "timed out" in str(e.value) and "coarser settings" in str(e.value) and "\n" not in str(e.value)
+
+
+_SLOW_DECOMPOSITION = """
+import trimesh
+from pipeline.objects import Decomposition, decompose
+
+if __name__ == "__main__":
+    torus = trimesh.creation.torus(0.05, 0.02, major_sections=64, minor_sections=32)
+    fine = Decomposition(threshold=0.005, max_parts=-1, preprocess_resolution=100, mcts_iterations=400, mcts_nodes=40)
+    print("decomposing", flush=True)
+    decompose(torus, fine, timeout_s=120)
+"""
+
+
+@pytest.mark.slow
+def test_a_killed_process_takes_its_decomposition_with_it(tmp_path):
+    """kill -9 of a process that is decomposing (a Ray worker killed midway) ends its CoACD child
+    too: that child ran on at a full core, past any time limit, when nothing ended it."""
+    import psutil
+
+    script = tmp_path / "decompose.py"
+    script.write_text(_SLOW_DECOMPOSITION)
+    parent = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True)
+    children = []
+    try:
+        assert parent.stdout.readline().strip() == "decomposing"
+
+        def busy_child():  # the decomposing child, once it has spent seconds inside CoACD
+            for c in psutil.Process(parent.pid).children(recursive=True):
+                try:
+                    if "spawn_main" in " ".join(c.cmdline()) and c.cpu_times().user > 4.0:
+                        return c
+                except psutil.Error:
+                    pass
+            return None
+
+        t0 = time.time()
+        while not busy_child() and time.time() - t0 < 60:
+            time.sleep(0.2)
+        assert busy_child(), "no decomposition ran"
+        children = psutil.Process(parent.pid).children(recursive=True)
+        parent.kill()
+        parent.wait(timeout=10)
+        _, alive = psutil.wait_procs(children, timeout=10)
+        assert not alive, [c.cmdline() for c in alive]
+    finally:
+        if parent.poll() is None:
+            parent.kill()
+        for c in children:
+            if c.is_running():
+                c.kill()
 
 
 def test_a_scan_with_holes_becomes_a_solid_and_a_cup_stays_open():

@@ -1,7 +1,11 @@
 """The convex decomposition (CoACD) of a watertight mesh, in a child process with a time limit:
 what the physics collides with, so a mug's inside or a handle's hole stays open."""
 
+import ctypes
+import math
 import multiprocessing
+import os
+import signal
 import sys
 import time
 
@@ -21,7 +25,22 @@ COACD_TIMEOUT_S = 300.0
 FALLBACK = Decomposition(threshold=0.08, max_parts=16, preprocess_resolution=30, mcts_iterations=60, mcts_nodes=12)
 
 
-def _coacd_child(conn, vertices, faces, s: Decomposition) -> None:
+def _end_with_parent(parent_pid: int, timeout_s: float) -> None:
+    """Makes this child end when its parent does, and at the latest a little after the time limit.
+    The parent enforces the limit, but a parent that is killed (a Ray worker killed midway, kill -9
+    of a batch) enforces nothing: measured, its CoACD child ran on at a full core."""
+    if sys.platform.startswith("linux"):
+        PR_SET_PDEATHSIG = 1
+        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+        if os.getppid() != parent_pid:  # the parent died before the call above
+            os._exit(1)
+    if hasattr(signal, "alarm"):
+        # SIGALRM's default action ends the process, even inside CoACD's native code.
+        signal.alarm(math.ceil(timeout_s) + 10)
+
+
+def _coacd_child(conn, vertices, faces, s: Decomposition, parent_pid: int, timeout_s: float) -> None:
+    _end_with_parent(parent_pid, timeout_s)
     import coacd
 
     coacd.set_log_level("error")
@@ -45,7 +64,7 @@ def _coacd_isolated(vertices, faces, s: Decomposition, timeout_s: float):
     # "spawn": the parent holds Drake's and BLAS's threads, which a forked child must not inherit.
     ctx = multiprocessing.get_context("spawn")
     receive, send = ctx.Pipe(duplex=False)
-    child = ctx.Process(target=_coacd_child, args=(send, vertices, faces, s), daemon=True)
+    child = ctx.Process(target=_coacd_child, args=(send, vertices, faces, s, os.getpid(), timeout_s), daemon=True)
     child.start()
     send.close()
     parts, why = None, None
