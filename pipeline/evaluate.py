@@ -256,19 +256,19 @@ def run_trial(
     )[0]
 
 
-def _verify(scenario, workcell, candidates, refined, result, p, partial, demo, kin, rng):
+def _verify(scenario, workcell, candidates, refined, result, p, partial, demo, kin, rng, mass_kg):
     """(refined, verified, seconds): simulates the feasible candidates, best first, on the object as
     perceived, and returns the first that holds there (verified True), or, when none of
     verify.candidates does, the best-ranked feasible one (verified False); verified None when
     nothing was simulated (no feasible candidate, or verification off). Each next feasible
-    candidate is refined only when the one before it failed."""
+    candidate is refined only when the one before it failed. mass_kg: the object's nominal mass."""
     verify_cfg = scenario.planning.verify
     if verify_cfg.candidates <= 0 or refined.plan is None:
         return refined, None, 0.0
     t0 = time.perf_counter()
     first, current, tried, verified = refined, refined, 0, False
     rejected = list(refined.rejected)
-    with Verifier(scenario, result.grid, p, partial, rng) as verifier:
+    with Verifier(scenario, result.grid, p, partial, rng, mass_kg) as verifier:
         while current.plan is not None and tried < verify_cfg.candidates:
             tried += 1
             if verifier.holds(current.plan):
@@ -344,8 +344,9 @@ def run_trial_detailed(
         def nothing_to_execute(refined, verified) -> bool:
             return refined.plan is None or (verify_cfg.candidates > 0 and not verified)
 
+        # The robot is told the object's nominal mass (the judge draws the true one around it).
         refined, verified, verify_s = _verify(
-            scenario, workcell, candidates, refined, result, p, partial, demo, kin, rng
+            scenario, workcell, candidates, refined, result, p, partial, demo, kin, rng, model.mass
         )
         fallback = (result, refined, verified)
         # When the planner's own checks leave nothing to execute (no feasible candidate, or none that
@@ -362,7 +363,9 @@ def run_trial_detailed(
             plan_s += time.perf_counter() - t0
             refined = refine(workcell, candidates, demo, kin, scenario.refine, scenario.motion, rng)
             refine_s += refined.refine_s
-            refined, verified, s = _verify(scenario, workcell, candidates, refined, result, p, partial, demo, kin, rng)
+            refined, verified, s = _verify(
+                scenario, workcell, candidates, refined, result, p, partial, demo, kin, rng, model.mass
+            )
             verify_s += s
             if fallback[1].plan is None and refined.plan is not None:
                 fallback = (result, refined, verified)

@@ -5,7 +5,8 @@ The model never sees the true object: its surface is the planner's own voxelised
 the cloud it saw (pipeline.optimise.CompiledScorer), cut into convex parts (the inside voxels
 clustered by k-means, each cluster replaced by its convex hull: a cup's cavity and a handle's hole
 stay open); a cloud seen from two views only, whose back is unknown, is closed by its convex hull
-down to the table. Its mass is the volume of the cloud's convex hull times a nominal density; it
+down to the table. Its mass is the object's nominal mass where the robot is told it (the judge
+draws the true one around it), else the volume of the cloud's convex hull times a nominal density; it
 must hold at the corners of household objects' physics that fail grasps (slippery and heavy,
 grippy and light). The candidate's joint-space plan is executed
 on it from the pre-grasp (the path from home does not touch the object), and the judge's rule
@@ -38,7 +39,8 @@ class VerifyConfig:
     # Measured on experiment 1 (README): 1 replan lifted 48/63 novel against 41/63 with none; 3
     # lifted 49/63, at three to six times the time of the trials that replan.
     replans: int = 1
-    # The perceived object's nominal density (kg/m^3, over its cloud's convex hull), and the physics
+    # The perceived object's nominal density (kg/m^3, over its cloud's convex hull; used when its
+    # nominal mass is not known), and the physics
     # it must hold in, [friction, factor on the nominal mass] each: the corners of household objects'
     # range that fail grasps. Low friction with a heavy object lets it slide out; high friction keeps
     # a tall one's base on the table so that the squeeze tips it over (measured: a tablet tube held
@@ -97,18 +99,28 @@ def perceived_parts(grid, p_WO: np.ndarray, partial: bool, n_parts: int, rng: np
 
 
 def perceived_object(
-    grid, p_WO: np.ndarray, partial: bool, config: VerifyConfig, folder: Path, rng: np.random.Generator
+    grid,
+    p_WO: np.ndarray,
+    partial: bool,
+    config: VerifyConfig,
+    folder: Path,
+    rng: np.random.Generator,
+    mass_kg: float | None = None,
 ) -> str | None:
     """Writes the perceived object (its convex parts and an SDF of one free body whose frame is the
     world's, so that it starts where it was perceived) into `folder`; returns the SDF file's path,
-    or None when nothing solid was perceived."""
+    or None when nothing solid was perceived. mass_kg: the object's nominal mass (None: the cloud's
+    hull volume times config.density); the inertia is the hull's, scaled to that mass."""
     parts = perceived_parts(grid, p_WO, partial, config.parts, rng)
     if not parts:
         return None
     hull = _hull(p_WO)
     if hull is None:
         return None
-    mass = float(hull.volume * config.density)
+    # A hull's density misjudges real objects by 2-6x both ways (measured on experiment 1's objects,
+    # mass over hull volume: a herring tin 800 kg/m^3, a stapler 934, a wooden bowl 147): a grasp
+    # verified on a tin at 400 slips on the real one, and a good grasp of a bowl is refused.
+    mass = float(mass_kg) if mass_kg else float(hull.volume * config.density)
     com = np.asarray(hull.center_mass)
     inertia = np.asarray(hull.moment_inertia) * (mass / hull.mass)
     uris = []
@@ -124,10 +136,13 @@ def perceived_object(
 class Verifier:
     """The perceived object as a simulation model, and the judge's rule applied to a plan on it."""
 
-    def __init__(self, scenario, grid, p_WO: np.ndarray, partial: bool, rng: np.random.Generator):
+    def __init__(
+        self, scenario, grid, p_WO: np.ndarray, partial: bool, rng: np.random.Generator, mass_kg: float | None = None
+    ):
+        """mass_kg: the object's nominal mass, as the robot is told it (None: from the cloud's volume)."""
         cfg = scenario.planning.verify
         self._tmp = tempfile.TemporaryDirectory(prefix="grasp-transfer-verify-")
-        self.sdf = perceived_object(grid, p_WO, partial, cfg, Path(self._tmp.name), rng)
+        self.sdf = perceived_object(grid, p_WO, partial, cfg, Path(self._tmp.name), rng, mass_kg)
         # Lifted lift_m, it must end at least 80% that high (the judge's 0.20 m of 0.25).
         judge = scenario.evaluation
         height = cfg.lift_m * judge.success_height_m / scenario.motion.lift_m

@@ -323,6 +323,36 @@ def test_the_perceived_model_covers_the_cloud_and_keeps_a_mugs_cavity_open():
     assert parts_signed_distance(parts, centre[None])[0] > gap.max() - 0.005
 
 
+def test_the_perceived_model_weighs_the_nominal_mass_when_the_robot_is_told_it(tmp_path):
+    """Verification's model weighs what the robot is told the object weighs (a herring tin's 0.33 kg,
+    800 kg/m^3 over its hull); told nothing, the cloud's hull volume times the nominal density."""
+    import xml.etree.ElementTree as ET
+
+    from pipeline.features import compute_features
+    from pipeline.objects import load_object, object_cloud
+    from pipeline.optimise import SignedDistanceGrid
+    from pipeline.plan import object_pose
+    from pipeline.verify import _hull, perceived_object
+
+    scenario = load_scenario()
+    cfg = scenario.planning.verify
+    model = load_object("herring_tin")
+    rng = np.random.default_rng(0)
+    p, n = object_cloud(model, object_pose(model, scenario.planning), rng)
+    features = compute_features(p, n, scenario.learning.features)
+    grid = SignedDistanceGrid.from_cloud(features.p, features.n, 0.015, 0.0025)
+
+    def mass(folder, **kw):
+        folder.mkdir()
+        sdf = perceived_object(grid, features.p, False, cfg, folder, np.random.default_rng(1), **kw)
+        return float(ET.parse(sdf).getroot().find(".//inertial/mass").text)
+
+    assert mass(tmp_path / "told", mass_kg=model.mass) == pytest.approx(model.mass)
+    hull_mass = _hull(features.p).volume * cfg.density
+    assert mass(tmp_path / "untold") == pytest.approx(hull_mass, rel=1e-6)
+    assert hull_mass < 0.6 * model.mass  # why it matters: the hull at 400 kg/m^3 is half the tin
+
+
 def test_the_plan_keeps_every_joint_within_its_velocity_limits_and_closes_before_it_lifts():
     from pipeline.trajectory import MotionConfig, arm_path, from_pregrasp, grasp_plan
 
