@@ -63,6 +63,7 @@ COLUMNS = (
     ("mass_scale", "float64"),
     ("verify_s", "float64"),
     ("verified", "bool_"),
+    ("verify_score", "float64"),
     # Planning rounds run (1, and one more each time the checks left nothing to execute).
     ("plans", "int64"),
     ("disturbances_survived", "int64"),
@@ -217,6 +218,7 @@ def run_object(scenario_yaml: str, learned, demo, object_id: str, seed: int, par
             mass_scale=float(t.mass_scale),
             verify_s=float(t.verify_s),
             verified=t.verified,
+            verify_score=t.verify_score,
             plans=int(t.plans),
             disturbances_survived=t.disturbances_survived,
             chosen_demo=t.chosen_demo,

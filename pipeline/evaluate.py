@@ -155,6 +155,10 @@ class Trial:
     # perceived object (None: not verified).
     verify_s: float = 0.0
     verified: bool | None = None
+    # How far the executed candidate got on the perceived object (pipeline.verify.Verifier.score:
+    # the physics it held in, plus the fraction of the height in the first it failed in; None: not
+    # verified).
+    verify_score: float | None = None
     # Planning rounds run: 1, and one more each time the checks left nothing to execute (verify.replans).
     plans: int = 1
     # Planning with the hand's whole library (--demo auto): the demonstration whose grasp was
@@ -257,30 +261,35 @@ def run_trial(
 
 
 def _verify(scenario, workcell, candidates, refined, result, p, partial, demo, kin, rng, mass_kg):
-    """(refined, verified, seconds): simulates the feasible candidates, best first, on the object as
-    perceived, and returns the first that holds there (verified True), or, when none of
-    verify.candidates does, the best-ranked feasible one (verified False); verified None when
-    nothing was simulated (no feasible candidate, or verification off). Each next feasible
-    candidate is refined only when the one before it failed. mass_kg: the object's nominal mass."""
+    """(refined, verified, seconds, score): simulates the feasible candidates, best first, on the
+    object as perceived, and returns the first that holds there (verified True), or, when none of
+    verify.candidates does, the one that got furthest (Verifier.score; the best-ranked of equals;
+    verified False); verified and score None when nothing was simulated (no feasible candidate, or
+    verification off). Each next feasible candidate is refined only when the one before it failed.
+    mass_kg: the object's nominal mass."""
     verify_cfg = scenario.planning.verify
     if verify_cfg.candidates <= 0 or refined.plan is None:
-        return refined, None, 0.0
+        return refined, None, 0.0, None
     t0 = time.perf_counter()
-    first, current, tried, verified = refined, refined, 0, False
+    current, tried, verified = refined, 0, False
     rejected = list(refined.rejected)
+    best = (-1.0, refined, rejected)
     with Verifier(scenario, result.grid, p, partial, rng, mass_kg) as verifier:
         while current.plan is not None and tried < verify_cfg.candidates:
             tried += 1
-            if verifier.holds(current.plan):
+            score = verifier.score(current.plan)
+            if score > best[0]:
+                # What was rejected before this candidate, as its trial reports.
+                best = (score, current, list(rejected))
+            if score >= len(verifier.physics):
                 verified = True
                 break
             current = refine(
                 workcell, candidates, demo, kin, scenario.refine, scenario.motion, rng, start=current.cluster + 1
             )
             rejected += current.rejected
-    chosen = current if verified else first
-    chosen = dataclasses.replace(chosen, rejected=rejected if verified else first.rejected)
-    return chosen, verified, time.perf_counter() - t0
+    score, chosen, chosen_rejected = best
+    return dataclasses.replace(chosen, rejected=chosen_rejected), verified, time.perf_counter() - t0, score
 
 
 def run_trial_detailed(
@@ -338,17 +347,17 @@ def run_trial_detailed(
     else:
         workcell = Workcell(scenario, str(model.sdf_path), X_seen)
     refined = refine(workcell, candidates, demo, kin, scenario.refine, scenario.motion, rng)
-    refine_s, verify_s, verified, plans = refined.refine_s, 0.0, None, 1
+    refine_s, verify_s, verified, score, plans = refined.refine_s, 0.0, None, None, 1
     if method == "transfer":
 
         def nothing_to_execute(refined, verified) -> bool:
             return refined.plan is None or (verify_cfg.candidates > 0 and not verified)
 
         # The robot is told the object's nominal mass (the judge draws the true one around it).
-        refined, verified, verify_s = _verify(
+        refined, verified, verify_s, score = _verify(
             scenario, workcell, candidates, refined, result, p, partial, demo, kin, rng, model.mass
         )
-        fallback = (result, refined, verified)
+        fallback = (score, result, refined, verified)
         # When the planner's own checks leave nothing to execute (no feasible candidate, or none that
         # holds on the object as perceived), it plans again on the same cloud: the optimiser's next
         # restarts, from the trial's stream. Measured on experiment 1 (one plan each): verified grasps
@@ -363,15 +372,16 @@ def run_trial_detailed(
             plan_s += time.perf_counter() - t0
             refined = refine(workcell, candidates, demo, kin, scenario.refine, scenario.motion, rng)
             refine_s += refined.refine_s
-            refined, verified, s = _verify(
+            refined, verified, s, score = _verify(
                 scenario, workcell, candidates, refined, result, p, partial, demo, kin, rng, model.mass
             )
             verify_s += s
-            if fallback[1].plan is None and refined.plan is not None:
-                fallback = (result, refined, verified)
+            if (fallback[2].plan is None and refined.plan is not None) or (score or 0.0) > (fallback[0] or 0.0):
+                fallback = (score, result, refined, verified)
         if nothing_to_execute(refined, verified):
-            # None verified: the first plan's best-ranked feasible candidate (or the first feasible).
-            result, refined, verified = fallback
+            # None verified: of all rounds' simulated candidates, the one that got furthest on the
+            # perceived object (the earliest of equals; verification off: the first feasible).
+            score, result, refined, verified = fallback
     base = dict(
         object=object_id,
         demo=demo.name if demo is not None else AUTO,
@@ -389,6 +399,7 @@ def run_trial_detailed(
         mass_scale=physics.mass_scale,
         verify_s=verify_s,
         verified=verified,
+        verify_score=None if score is None else round(score, 3),
         plans=plans,
     )
     if library and method == "transfer":

@@ -152,20 +152,31 @@ class Verifier:
         self.lift = (cfg.lift_m / scenario.motion.lift_m, cfg.lift_s)
         self.hold_s = cfg.hold_s
 
-    def holds(self, plan) -> bool:
-        """Whether the JointPlan lifts the perceived object (False when nothing solid was perceived or
-        the simulation fails on a model made from a cloud)."""
+    def score(self, plan) -> float:
+        """How far the JointPlan gets with the perceived object, in [0, len(physics)]: the physics it
+        holds in, in turn, plus the fraction of the success height the object reached in the first
+        one it fails in (0 when nothing solid was perceived or the simulation fails on a model made
+        from a cloud). It holds when the score is len(physics); the next physics is not simulated
+        after a failure."""
         if self.sdf is None:
-            return False
+            return 0.0
         short = from_pregrasp(plan, self.hold_s, lift=self.lift)
+        height = self.scenario.evaluation.success_height_m
+        held = 0.0
         for physics in self.physics:
             try:
                 r = execute_plan(self.scenario, self.sdf, np.eye(4), short, record=False, physics=physics).result
-                if not r.success:
-                    return False
             except RuntimeError:
-                return False
-        return True
+                return held
+            if not r.success:
+                # Below 1: a partial lift never counts as holding in this physics.
+                return held + 0.99 * float(np.clip(r.lift_m / height, 0.0, 1.0))
+            held += 1.0
+        return held
+
+    def holds(self, plan) -> bool:
+        """Whether the JointPlan lifts the perceived object in every physics (score's rule)."""
+        return self.score(plan) >= len(self.physics)
 
     def close(self):
         self._tmp.cleanup()

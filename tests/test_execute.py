@@ -47,13 +47,15 @@ def test_object_out_of_reach_is_a_named_failure(rim):
 def test_the_planner_plans_again_when_nothing_verifies(rim):
     """Verification physics no grasp passes (the perceived cup 200 times its nominal mass): each plan
     leaves nothing verified, so the planner plans once more on the same cloud (replans 1), then
-    executes the first plan's best-ranked feasible candidate, unverified, by physics."""
+    executes, unverified, by physics, the candidate that got furthest on the perceived cup (a score
+    under the one physics it was to hold in)."""
     scenario, demo, learned = rim
     sc = copy.deepcopy(scenario)
     sc.planning.verify = dataclasses.replace(sc.planning.verify, candidates=1, replans=1, physics=[[0.5, 200.0]])
     t = run_trial(sc, learned, demo, "tea_cup_1", seed=2)
     assert t.plans == 2 and t.verified is False, (t.plans, t.verified, t.failure_mode)
     assert t.sim_s > 0 and t.verify_s > 0
+    assert 0.0 <= t.verify_score < 1.0, t.verify_score
 
 
 @pytest.mark.slow
