@@ -40,7 +40,8 @@ class VerifyConfig:
     # lifted 49/63, at three to six times the time of the trials that replan.
     replans: int = 1
     # The perceived object's nominal density (kg/m^3, over its cloud's convex hull; used when its
-    # nominal mass is not known), and the physics
+    # nominal mass is not known: experiment 1 with the nominal mass lifted 46/63 novel, with this
+    # density for every object 48/63, README), and the physics
     # it must hold in, [friction, factor on the nominal mass] each: the corners of household objects'
     # range that fail grasps. Low friction with a heavy object lets it slide out; high friction keeps
     # a tall one's base on the table so that the squeeze tips it over (measured: a tablet tube held
