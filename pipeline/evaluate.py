@@ -376,7 +376,8 @@ def run_trial_detailed(
                 scenario, workcell, candidates, refined, result, p, partial, demo, kin, rng, model.mass
             )
             verify_s += s
-            if (fallback[2].plan is None and refined.plan is not None) or (score or 0.0) > (fallback[0] or 0.0):
+            best_score, _, best_refined, _ = fallback
+            if (best_refined.plan is None and refined.plan is not None) or (score or 0.0) > (best_score or 0.0):
                 fallback = (score, result, refined, verified)
         if nothing_to_execute(refined, verified):
             # None verified: of all rounds' simulated candidates, the one that got furthest on the

@@ -118,9 +118,9 @@ def perceived_object(
     hull = _hull(p_WO)
     if hull is None:
         return None
-    # A hull's density misjudges real objects by 2-6x both ways (measured on experiment 1's objects,
-    # mass over hull volume: a herring tin 800 kg/m^3, a stapler 934, a wooden bowl 147): a grasp
-    # verified on a tin at 400 slips on the real one, and a good grasp of a bowl is refused.
+    # One density over the hull misjudges real objects up to 4x both ways (experiment 1's objects,
+    # mass over hull volume: a herring tin 800 kg/m^3, a stapler 934, a cutlery holder 108): the
+    # robot's nominal mass does not. (Measured on experiment 1: no gain, 46/63 against 48/63.)
     mass = float(mass_kg) if mass_kg else float(hull.volume * config.density)
     com = np.asarray(hull.center_mass)
     inertia = np.asarray(hull.moment_inertia) * (mass / hull.mass)
@@ -174,10 +174,6 @@ class Verifier:
                 return held + 0.99 * float(np.clip(r.lift_m / height, 0.0, 1.0))
             held += 1.0
         return held
-
-    def holds(self, plan) -> bool:
-        """Whether the JointPlan lifts the perceived object in every physics (score's rule)."""
-        return self.score(plan) >= len(self.physics)
 
     def close(self):
         self._tmp.cleanup()
