@@ -50,9 +50,12 @@ class VerifyConfig:
     physics: list[list[float]] = dataclasses.field(default_factory=lambda: [[0.5, 1.25], [1.0, 0.8]])
     # Convex parts of the perceived surface (k-means clusters of its inside voxels).
     parts: int = 24
-    # The verification's lift (m, over lift_s) and hold (s): shorter than the judge's; the grasp
-    # either comes up with the hand or it does not.
-    lift_m: float = 0.06
+    # The verification's lift: None, the plan's own (the one the judge executes); or a shorter one,
+    # lift_m (m) in lift_s (s). Then the hold (s). A short lift passes grasps that turn in the hand
+    # and slide out later in the lift: on the Allegro's YCB set, 4 of 13 verified grasps slipped in
+    # the judge's lift after a 0.06 m one in 0.6 s, where 2 of them already failed the whole lift on
+    # the perceived object (README, Measured here).
+    lift_m: float | None = None
     lift_s: float = 0.6
     hold_s: float = 0.3
 
@@ -144,13 +147,15 @@ class Verifier:
         cfg = scenario.planning.verify
         self._tmp = tempfile.TemporaryDirectory(prefix="grasp-transfer-verify-")
         self.sdf = perceived_object(grid, p_WO, partial, cfg, Path(self._tmp.name), rng, mass_kg)
-        # Lifted lift_m, it must end at least 80% that high (the judge's 0.20 m of 0.25).
         judge = scenario.evaluation
-        height = cfg.lift_m * judge.success_height_m / scenario.motion.lift_m
-        evaluation = dataclasses.replace(judge, success_height_m=height)
-        self.scenario = dataclasses.replace(scenario, evaluation=evaluation)
+        self.scenario, self.lift = scenario, None
+        if cfg.lift_m is not None:
+            # Lifted lift_m, it must end as large a fraction of that high as the judge's rule asks.
+            height = cfg.lift_m * judge.success_height_m / scenario.motion.lift_m
+            evaluation = dataclasses.replace(judge, success_height_m=height)
+            self.scenario = dataclasses.replace(scenario, evaluation=evaluation)
+            self.lift = (cfg.lift_m / scenario.motion.lift_m, cfg.lift_s)
         self.physics = [Physics(object_friction=mu, mass_scale=m) for mu, m in cfg.physics]
-        self.lift = (cfg.lift_m / scenario.motion.lift_m, cfg.lift_s)
         self.hold_s = cfg.hold_s
 
     def score(self, plan) -> float:

@@ -381,3 +381,11 @@ def test_the_plan_keeps_every_joint_within_its_velocity_limits_and_closes_before
     assert np.allclose(short.knots[0][1], pre) and short.closing.t_close == pytest.approx(short.t_close)
     assert short.t_lifted - short.t_closed == pytest.approx(1.0)
     assert np.allclose(short.knots[-1][1], grasp + 0.4 * (lift - grasp))
+    # Verification's default: from the pre-grasp, the plan's own lift (the one the judge executes),
+    # then a short hold.
+    from pipeline.verify import VerifyConfig
+
+    assert VerifyConfig().lift_m is None
+    whole = from_pregrasp(plan, 0.3)
+    assert whole.t_lifted - whole.t_closed == pytest.approx(plan.t_lifted - plan.t_closed)
+    assert np.allclose(whole.knots[-1][1], lift) and whole.knots[-1][0] == pytest.approx(whole.t_lifted + 0.3)
