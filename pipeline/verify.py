@@ -52,8 +52,8 @@ class VerifyConfig:
     parts: int = 24
     # The verification's lift: None, the plan's own (the one the judge executes); or a shorter one,
     # lift_m (m) in lift_s (s). Then the hold (s). A short lift passes grasps that turn in the hand
-    # and slide out later in the lift: on the Allegro's YCB set, 4 of 13 verified grasps slipped in
-    # the judge's lift after a 0.06 m one in 0.6 s, where 2 of them already failed the whole lift on
+    # and slide out later in the lift: on the Allegro's YCB set, 4 of 15 grasps verified on a 0.06 m
+    # lift in 0.6 s slipped in the judge's lift; the mustard bottle's also fails the whole lift on
     # the perceived object (README, Measured here).
     lift_m: float | None = None
     lift_s: float = 0.6
