@@ -139,12 +139,14 @@ class Trial:
     mass_scale: float = 1.0
     # The executed grasp: the fraction of the demonstrated opening the hand arrived with; the normal
     # force (N) of each finger on the object after the squeeze; the object's motion during the
-    # closing (mm, degrees) and before the squeeze (mm); the disturbance pushes survived (of 6).
+    # closing (mm, degrees), before the squeeze and during it (mm); the disturbance pushes survived
+    # (of 6).
     opening: float | None = None
     finger_forces_n: dict = dataclasses.field(default_factory=dict)
     closing_motion_mm: float = 0.0
     closing_motion_deg: float = 0.0
     pushed_mm: float = 0.0
+    squeeze_motion_mm: float = 0.0
     disturbances_survived: int | None = None
     # The planner's prediction for the executed candidate (pipeline.grasp_quality): the force its
     # predicted contacts resist in the weakest direction over the force needed, and the fingers
@@ -438,6 +440,7 @@ def run_trial_detailed(
         closing_motion_mm=round(1000 * r.closing_motion_m, 2),
         closing_motion_deg=round(r.closing_motion_deg, 2),
         pushed_mm=round(1000 * r.pushed_m, 2),
+        squeeze_motion_mm=round(1000 * r.squeeze_motion_m, 2),
         disturbances_survived=r.disturbances_survived,
         **base,
     )

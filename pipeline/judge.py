@@ -30,7 +30,8 @@ class EvaluationConfig:
     # A finger grips when it presses the object with at least this normal force after the squeeze (N);
     # fewer than min_fingers gripping: "closed on nothing".
     grip_force_n: float = 1.0
-    # The object moved more than this (m) before the squeeze: "pushed away".
+    # The object moved more than this (m) before the squeeze: "pushed away"; during the squeeze
+    # (the fingers' forces did not balance and pressed it out of the hand): "squeezed out".
     pushed_away_m: float = 0.02
     # The object's frame this far below the table top (m) before the hold ended: it left the table
     # (the world has no floor, so it would fall on for the rest of the trial): "knocked off the
@@ -77,20 +78,25 @@ def failure_mode(
     gripping: int,
     pushed_m: float,
     off_table: bool = False,
+    squeezed_m: float = 0.0,
 ) -> str | None:
     """Returns None for a success, else the name of what went wrong.
 
     lift_m: the object's height above its start after the hold; lifted_m: at the end of the lift
     (None if the execution did not get there); fingers_touching: fingers touching it at the end;
     gripping: fingers pressing it with at least grip_force_n after the squeeze; pushed_m: how far it
-    moved before the squeeze; off_table: it fell off the table before the hold ended.
+    moved before the squeeze; off_table: it fell off the table before the hold ended; squeezed_m: how
+    far it moved during the squeeze (the fingers pressed it out of the hand: their forces did not
+    balance).
     """
     if off_table:
         return "knocked off the table"
     if lift_m >= config.success_height_m and fingers_touching >= config.min_fingers:
         return None
     if gripping < config.min_fingers:
-        return "pushed away" if pushed_m > config.pushed_away_m else "closed on nothing"
+        if pushed_m > config.pushed_away_m:
+            return "pushed away"
+        return "squeezed out" if squeezed_m > config.pushed_away_m else "closed on nothing"
     if lifted_m is not None and lifted_m >= config.success_height_m:
         return "dropped in hold"
     return "slipped in lift"

@@ -52,6 +52,8 @@ class LiftResult:
     closing_motion_deg: float = 0.0
     # How far the object moved from its start before the squeeze began (m).
     pushed_m: float = 0.0
+    # How far it moved during the squeeze (m).
+    squeeze_motion_m: float = 0.0
     # The closing fingers that contact stopped (the others closed on nothing).
     stopped_fingers: list[str] = dataclasses.field(default_factory=list)
     # The disturbance test: the object's displacement (m) over each direction's push, in the order
@@ -247,7 +249,7 @@ def execute_plan(
             # would fall on; the trial ends here, its lift where the object is.
             off_table, lift = True, z
             break
-        for name, mark in (("close", t_close), ("squeeze", t_squeeze), ("end", t_end)):
+        for name, mark in (("close", t_close), ("squeeze", t_squeeze), ("closed", t_closed), ("end", t_end)):
             if t >= mark - 1e-6 and name not in poses:
                 poses[name] = X_now
         if t_close - 1e-9 <= t <= t_closed + 1e-9:
@@ -282,7 +284,8 @@ def execute_plan(
     gripping = sum(1 for f in forces.values() if f >= judge.grip_force_n)
     pushed = pose_change(X_WO0, poses.get("squeeze", X_WO0))[0]
     moved_m, moved_deg = pose_change(poses.get("close", X_WO0), poses.get("squeeze", X_WO0))
-    mode = failure_mode(judge, lift, lifted_z, len(fingers), gripping, pushed, off_table)
+    squeezed = pose_change(poses.get("squeeze", X_WO0), poses.get("closed", X_WO0))[0]
+    mode = failure_mode(judge, lift, lifted_z, len(fingers), gripping, pushed, off_table, squeezed)
     disturbance_m = survived = None
     if t_disturb > t_end and "end" in poses:
         # A push the simulation did not get to (the object was lost before it) counts as lost.
@@ -306,6 +309,7 @@ def execute_plan(
         closing_motion_m=moved_m,
         closing_motion_deg=moved_deg,
         pushed_m=pushed,
+        squeeze_motion_m=squeezed,
         stopped_fingers=stopped,
         disturbance_m=disturbance_m,
         disturbances_survived=survived,

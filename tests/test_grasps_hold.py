@@ -45,6 +45,9 @@ def test_failure_modes_name_what_happened():
     assert failure_mode(j, 0.25, 0.25, 3, 3, 0.0) is None
     assert failure_mode(j, 0.0, 0.0, 0, 1, 0.001) == "closed on nothing"
     assert failure_mode(j, 0.0, 0.0, 0, 0, 0.05) == "pushed away"
+    # Touched, then pressed out of the hand by the squeeze (before it, the object had not moved).
+    assert failure_mode(j, 0.0, 0.0, 0, 0, 0.001, squeezed_m=0.065) == "squeezed out"
+    assert failure_mode(j, 0.0, 0.0, 0, 0, 0.05, squeezed_m=0.065) == "pushed away"
     assert failure_mode(j, 0.02, 0.03, 1, 3, 0.0) == "slipped in lift"
     assert failure_mode(j, 0.01, 0.24, 0, 3, 0.0) == "dropped in hold"
     assert failure_mode(j, -0.3, None, 0, 0, 0.0, off_table=True) == "knocked off the table"

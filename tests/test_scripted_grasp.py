@@ -30,6 +30,9 @@ def test_scripted_grasp_squeezes_after_contact_stops_the_fingers():
     assert len(pressing) >= 2 and r.finger_forces_n["thumb"] > 3.0, r.finger_forces_n
     # Closing did not push the cylinder: the fingers stop where they touch.
     assert r.closing_motion_m < 0.005, r.closing_motion_m
+    # The squeeze settles it in the hand (6 mm measured) and does not press it out: the thumb and
+    # the fingers press it from opposite sides.
+    assert r.squeeze_motion_m < 0.015, r.squeeze_motion_m
 
 
 @pytest.mark.slow
