@@ -89,19 +89,19 @@ class Refined:
 
     @property
     def failure_mode(self) -> str | None:
-        """None when a candidate was chosen; otherwise the commonest reason, by the protocol's names."""
+        """None when a candidate was chosen; otherwise the commonest reason the candidates were
+        rejected for, by the protocol's names: "unreachable" (its variants counted together) or one
+        collision ("collision (hand-table) at the grasp", ...); ties go to the first in that order."""
         if self.cluster is not None:
             return None
-        reasons = [r for _, r in self.rejected]
-        if not reasons:
+        names = ["unreachable" if r.startswith("unreachable") else r for _, r in self.rejected]
+        names = [r for r in names if r == "unreachable" or r.startswith("collision")]
+        if not names:
             return "no feasible candidate"
-        if all(r.startswith("unreachable") for r in reasons):
-            return "unreachable"
-        # The commonest collision names the failure: "collision (hand-table) at the grasp", ...
-        collisions = [r for r in reasons if r.startswith("collision")]
-        if collisions:
-            return max(sorted(set(collisions)), key=collisions.count)
-        return "no feasible candidate"
+        # Counted over every rejection: a trial whose candidates were mostly beyond the arm is
+        # "unreachable" even when a few also collided (the hand's collisions are checked first, so a
+        # colliding candidate never reaches the inverse kinematics).
+        return max(sorted(set(names), key=lambda r: (r != "unreachable", r)), key=names.count)
 
 
 def _motion_for(workcell, cfg: RefineConfig, motion, X_WH, q, X_pre, q_open, fingers, rng):

@@ -140,3 +140,20 @@ def test_evaluate_cli_rejects_a_bad_object_before_any_trial(tmp_path):
     out = tmp_path / "out.json"
     args = ["evaluate", "--demo", "rim-water_glass", "--object", "tea_cup_1", "no_such_object", "--json", str(out)]
     assert main(args) == 2 and not out.exists()
+
+
+def test_a_trial_with_nothing_feasible_is_named_by_its_commonest_rejection():
+    """Mostly beyond the arm, a few colliding: "unreachable" (its variants together), not the
+    collision; mostly colliding: that collision; nothing recognisable: "no feasible candidate"."""
+    from pipeline.refine import Refined
+
+    def named(*reasons):
+        return Refined(None, None, None, list(enumerate(reasons))).failure_mode
+
+    grasp = "collision (hand-object) at the grasp"
+    mostly_far = (grasp, "unreachable", "unreachable (lift)", grasp, "unreachable (no continuous approach)")
+    assert named(*mostly_far) == "unreachable"
+    assert named(grasp, grasp, "unreachable", "collision (hand-table) at the pre-grasp") == grasp
+    assert named(grasp, "unreachable") == "unreachable"
+    assert named() == "no feasible candidate"
+    assert Refined(3, None, None, [(0, grasp)]).failure_mode is None
