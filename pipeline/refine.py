@@ -9,6 +9,7 @@ knots here too (plan_motion), through the same knot builder (pipeline.trajectory
 
 import dataclasses
 import time
+from collections import Counter
 
 import numpy as np
 
@@ -94,14 +95,14 @@ class Refined:
         collision ("collision (hand-table) at the grasp", ...); ties go to the first in that order."""
         if self.cluster is not None:
             return None
-        names = ["unreachable" if r.startswith("unreachable") else r for _, r in self.rejected]
-        names = [r for r in names if r == "unreachable" or r.startswith("collision")]
+        # Counted over every rejection: a trial whose candidates were mostly beyond the arm is
+        # "unreachable" even when a few also collided (the hand's own collisions are checked before
+        # the inverse kinematics, so a colliding candidate is never tried for reach).
+        counts = Counter("unreachable" if r.startswith("unreachable") else r for _, r in self.rejected)
+        names = [r for r in counts if r == "unreachable" or r.startswith("collision")]
         if not names:
             return "no feasible candidate"
-        # Counted over every rejection: a trial whose candidates were mostly beyond the arm is
-        # "unreachable" even when a few also collided (the hand's collisions are checked first, so a
-        # colliding candidate never reaches the inverse kinematics).
-        return max(sorted(set(names), key=lambda r: (r != "unreachable", r)), key=names.count)
+        return min(names, key=lambda r: (-counts[r], r != "unreachable", r))
 
 
 def _motion_for(workcell, cfg: RefineConfig, motion, X_WH, q, X_pre, q_open, fingers, rng):

@@ -8,6 +8,7 @@ import pytest
 from pipeline.demonstration import load_demonstration
 from pipeline.evaluate import run_trial, summary, tables, wilson95
 from pipeline.learn import learn
+from pipeline.refine import Refined
 from pipeline.scenario import load_scenario
 
 
@@ -145,7 +146,6 @@ def test_evaluate_cli_rejects_a_bad_object_before_any_trial(tmp_path):
 def test_a_trial_with_nothing_feasible_is_named_by_its_commonest_rejection():
     """Mostly beyond the arm, a few colliding: "unreachable" (its variants together), not the
     collision; mostly colliding: that collision; nothing recognisable: "no feasible candidate"."""
-    from pipeline.refine import Refined
 
     def named(*reasons):
         return Refined(None, None, None, list(enumerate(reasons))).failure_mode
