@@ -276,6 +276,21 @@ def _sdf_at(x, y, z, s_origin, s_h, s_dims, s_val):
     return c0 * (1 - tz) + c1 * tz
 
 
+@njit(inline="always", cache=True)
+def _depth_into(x, y, z, r, s_origin, s_h, s_dims, s_val, b_val, b_dims, block):
+    """How far (m) a sphere of radius r at a point reaches into the voxel field's solid: r less the
+    signed distance where positive, else 0. The block minima (SignedDistanceGrid.block_minima)
+    spare the field's eight reads wherever the point's block lies at least r out."""
+    ix = int(np.floor((x - s_origin[0]) / s_h))
+    iy = int(np.floor((y - s_origin[1]) / s_h))
+    iz = int(np.floor((z - s_origin[2]) / s_h))
+    if ix < 0 or iy < 0 or iz < 0 or ix >= s_dims[0] - 1 or iy >= s_dims[1] - 1 or iz >= s_dims[2] - 1:
+        return 0.0
+    if b_val[((ix // block) * b_dims[1] + iy // block) * b_dims[2] + iz // block] >= r:
+        return 0.0
+    return max(r - _sdf_at(x, y, z, s_origin, s_h, s_dims, s_val), 0.0)
+
+
 @njit(parallel=True, fastmath=True, cache=True)
 def score_poses(p, q, link, g_origin, g_dims, g_cell, g_off, starts, kp, kq, klw, consts):
     """log density `link` of the packed tables at poses p (n, 3), q (n, 4) (unit quaternions)."""
@@ -293,7 +308,8 @@ def score_poses(p, q, link, g_origin, g_dims, g_cell, g_off, starts, kp, kq, klw
 def score_batch(
     X_WH, angles, parent, column, A,
     link_body, g_origin, g_dims, g_cell, g_off, starts, kp, kq, klw, consts,
-    probe_c, probe_r, run_body, run_start, run_sphere, s_origin, s_h, s_dims, s_val, table_z, probe_r_table,
+    probe_c, probe_r, run_body, run_start, run_sphere, s_origin, s_h, s_dims, s_val, b_val, b_dims, block, table_z,
+    probe_r_table,
 ):  # fmt: skip
     """Per-link log query densities (n, L), the probes' penetration depth into the object (n,) and
     their depth below the table top (n,), each summed over probes (m).
@@ -301,7 +317,8 @@ def score_batch(
     X_WH (n, 4, 4) wrist poses; angles (n, F) every driven joint, coupling applied; probe_c (P, 3)
     centres in their bodies' frames, in runs of one body each: run_body (R,), the runs' first probes
     run_start (R + 1,), their bounding spheres run_sphere (R, 4) (centre in the body's frame, radius);
-    probe_r the radii against the object, probe_r_table against the table.
+    probe_r the radii against the object, probe_r_table against the table; b_val, b_dims the voxel
+    field's minima over blocks of `block` voxels a side (SignedDistanceGrid.block_minima).
     """
     n = X_WH.shape[0]
     # The voxel field's box: a probe outside it reads +inf.
@@ -347,9 +364,7 @@ def score_batch(
                 x = R[0, 0] * probe_c[k, 0] + R[0, 1] * probe_c[k, 1] + R[0, 2] * probe_c[k, 2] + R[0, 3]
                 y = R[1, 0] * probe_c[k, 0] + R[1, 1] * probe_c[k, 1] + R[1, 2] * probe_c[k, 2] + R[1, 3]
                 z = R[2, 0] * probe_c[k, 0] + R[2, 1] * probe_c[k, 1] + R[2, 2] * probe_c[k, 2] + R[2, 3]
-                into = probe_r[k] - _sdf_at(x, y, z, s_origin, s_h, s_dims, s_val)
-                if into > 0.0:
-                    d += into
+                d += _depth_into(x, y, z, probe_r[k], s_origin, s_h, s_dims, s_val, b_val, b_dims, block)
         depth[i] = d
         table[i] = b
     per_link = np.empty((n, n_links))
@@ -369,7 +384,10 @@ def line_density(h, h_g, delta, sigma, gamma, log_w, log_norm, window):
     """log sum_k w_k N(h | h_g + gamma_k delta, sigma) for h (n, D), kernels on a line at sorted gamma (K,).
 
     Only kernels within `window` bandwidths of the closest point on the line are summed (the rest
-    are below exp(-window^2 / 2) of it)."""
+    are below exp(-window^2 / 2) of it). Two branch-free passes over them, which vectorise: their
+    largest log term, then the sum of exp(term - largest), terms more than e^64 below it dropped
+    (the same values to about 1e-13). A small demonstrated opening puts hundreds of
+    kernels in the window (a pinch whose fingers barely move: all 1000)."""
     n, dim = h.shape
     K = gamma.shape[0]
     out = np.empty(n)
@@ -391,15 +409,14 @@ def line_density(h, h_g, delta, sigma, gamma, log_w, log_norm, window):
         lo = max(min(lo, K - 1), 0)
         hi = max(hi, lo + 1)
         peak = -np.inf
-        acc = 0.0
-        for k in range(lo, hi):
+        for k in range(np.uint64(lo), np.uint64(hi)):
             g = gamma[k]
-            lk = log_w[k] - 0.5 * max(A - 2.0 * g * B + g * g * C, 0.0)
-            if lk > peak:
-                acc = acc * np.exp(peak - lk) + 1.0
-                peak = lk
-            else:
-                acc += np.exp(lk - peak)
+            peak = max(peak, log_w[k] - 0.5 * max(A - 2.0 * g * B + g * g * C, 0.0))
+        acc = 0.0
+        for k in range(np.uint64(lo), np.uint64(hi)):
+            g = gamma[k]
+            e = log_w[k] - 0.5 * max(A - 2.0 * g * B + g * g * C, 0.0) - peak
+            acc += _exp_above_minus_64(max(e, -64.0)) if e >= -64.0 else 0.0
         out[i] = peak + np.log(acc) + log_norm
     return out
 

@@ -224,6 +224,25 @@ class SignedDistanceGrid:
         value[~near] = np.where(outside[~near], reach, -reach)
         return cls(lo, float(h), dims, value, float(reach))
 
+    def block_minima(self, block: int = 4) -> tuple[np.ndarray, np.ndarray]:
+        """(minima (prod(coarse dims),), coarse dims (3,)): for each block of block^3 voxels (node
+        indices block*c .. block*c + block per axis, the block's cells' corners), the least value
+        of its nodes. Every point whose cell lies in a block reads at least that block's minimum
+        (the trilinear value is a convex combination of its cell's corners), so a probe whose block
+        minimum is at least its radius cannot penetrate and needs no lookup."""
+        d = self.dims
+        cells = np.maximum(d - 1, 1)
+        coarse = -(-cells // block)
+        pad = coarse * block + 1
+        v = np.full(tuple(pad), np.inf)
+        v[: d[0], : d[1], : d[2]] = self.values.reshape(d)
+        # The minimum over each block's (block + 1)^3 nodes, one axis at a time.
+        for axis in range(3):
+            n = coarse[axis]
+            starts = [np.take(v, np.arange(n) * block + j, axis=axis) for j in range(block + 1)]
+            v = np.minimum.reduce(starts)
+        return np.ascontiguousarray(v.ravel()), coarse.astype(np.int64)
+
     def inside_centres(self) -> np.ndarray:
         """(k, 3) the centres of the voxels inside the surface."""
         idx = np.nonzero(self.values < 0)[0]
@@ -309,6 +328,10 @@ class CompiledScorer:
             self.grid.dims,
             self.grid.values,
         )
+        # Most probes lie well clear of the object: their block's least value rules them out with
+        # one read from a small table instead of eight from the field.
+        self.block = 4
+        self.b_val, self.b_dims = self.grid.block_minima(self.block)
 
     def signed_distance(self, p: np.ndarray) -> np.ndarray:
         """Returns the interpolated signed distance (n,) at points p (n, 3); +inf outside the grid."""
@@ -324,6 +347,7 @@ class CompiledScorer:
         # An empty voxel field reads +inf (outside) everywhere: no object.
         sdf = (self.s_origin, self.s_h, np.zeros(3, np.int64), self.s_val[:0]) if table_only else (
             self.s_origin, self.s_h, self.s_dims, self.s_val)  # fmt: skip
+        sdf = (*sdf, self.b_val, self.b_dims, self.block)
         return _compiled.score_batch(
             np.ascontiguousarray(X_WH), np.ascontiguousarray(angles), self.parent, self.column, self.A,
             self.link_body if densities else self.link_body[:0], *self.densities.tables,

@@ -226,6 +226,28 @@ def test_object_signed_distance_is_outside_positive_inside_negative(handle_probl
     assert problem.scorer.signed_distance(far[None])[0] == np.inf
 
 
+def test_block_minima_bound_the_signed_distance_everywhere_in_their_blocks(handle_problem):
+    """The fused score skips a probe's eight reads where its block's minimum is at least its radius:
+    that is exact only if no point of a block reads below the block's minimum."""
+    problem, _ = handle_problem
+    grid = problem.scorer.grid
+    rng = np.random.default_rng(8)
+    hi = grid.origin + grid.h * (grid.dims - 1)
+    # Points all over the field, and points near the surface, where the values change sign.
+    pts = np.vstack([rng.uniform(grid.origin, hi, (20000, 3)), problem.p_WO + rng.normal(0, 0.003, problem.p_WO.shape)])
+    value = grid(pts)
+    inside = np.isfinite(value)
+    for block in (2, 4):
+        minima, dims = grid.block_minima(block)
+        assert minima.shape == (int(np.prod(dims)),)
+        cell = np.floor((pts[inside] - grid.origin) / grid.h).astype(int) // block
+        m = minima[(cell[:, 0] * dims[1] + cell[:, 1]) * dims[2] + cell[:, 2]]
+        assert np.all(value[inside] >= m - 1e-12), block
+        # And they are the blocks' own values, not a loose bound: some points come close to them.
+        assert np.mean(value[inside] - m < grid.h) > 0.2
+    assert (minima < 0).any() and (minima > 0).any()
+
+
 def test_the_annealed_wrists_stay_within_the_arm_s_reach(pinch):
     """With the arm's reach in the score (reach_weight > 0) every annealed candidate's wrist centre is
     inside the LWR's shell, narrowed by the margin; with reach_weight 0 (the default) the symmetric
