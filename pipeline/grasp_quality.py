@@ -19,6 +19,7 @@ physics has no capacity at all when the torque about the object's centre must ba
 import dataclasses
 
 import numpy as np
+from scipy import sparse
 from scipy.optimize import linprog
 from scipy.spatial import ConvexHull, cKDTree
 
@@ -86,47 +87,96 @@ def perceived_mass(p_WO: np.ndarray, density: float) -> float:
 
 def _cone_forces(n_out, mu, edges):
     """(3, k * edges) the edges of the friction cones of contacts pushing along -n_out (k, 3) with
-    friction mu, each edge of unit normal component."""
-    cols = []
-    for ni in n_out:
-        normal = -ni / np.linalg.norm(ni)
-        a = np.array([1.0, 0, 0]) if abs(normal[0]) < 0.9 else np.array([0, 1.0, 0])
-        t1 = np.cross(normal, a)
-        t1 /= np.linalg.norm(t1)
-        t2 = np.cross(normal, t1)
-        for k in range(edges):
-            th = 2 * np.pi * k / edges
-            cols.append(normal + mu * (np.cos(th) * t1 + np.sin(th) * t2))
-    return np.array(cols).T
+    friction mu, each edge of unit normal component; contact by contact, each one's edges in turn."""
+    normal = -n_out / np.linalg.norm(n_out, axis=1, keepdims=True)
+    a = np.where((np.abs(normal[:, 0]) < 0.9)[:, None], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
+    t1 = np.cross(normal, a)
+    t1 /= np.linalg.norm(t1, axis=1, keepdims=True)
+    t2 = np.cross(normal, t1)
+    th = 2 * np.pi * np.arange(edges) / edges
+    c, s = np.cos(th)[None, :, None], np.sin(th)[None, :, None]
+    cols = normal[:, None, :] + mu * (c * t1[:, None, :] + s * t2[:, None, :])
+    return cols.reshape(-1, 3).T
 
 
 def capacity(contacts, mu, edges=8) -> np.ndarray:
     """(6,) the largest force (N) along each of DIRECTIONS that the contact patches [(name, p (k, 3),
     n (k, 3) outward normals, bound)] can balance, each patch pressing with at most its bound (N) of
     normal force in all, friction mu."""
+    return capacities([contacts], mu, edges)[0]
+
+
+def capacities(contact_sets: list, mu, edges=8) -> np.ndarray:
+    """(n, 6) capacity() of each of n candidates' contact patches, as one linear programme: a block
+    per candidate and direction, none sharing a variable, so that the optimum of their sum is each
+    block's own optimum (one solve instead of 6 n: the solver's set-up, not the solving, was most
+    of the time)."""
+    out = np.zeros((len(contact_sets), len(DIRECTIONS)))
+    rows_ub, cols_ub, rows_eq, cols_eq, vals_eq, b_ub, s_col = [], [], [], [], [], [], []
+    n_var = n_ub = n_eq = 0
+    which = []
+    for i, contacts in enumerate(contact_sets):
+        if len(contacts) < 1:
+            continue
+        G = _cone_forces(np.concatenate([c[2] for c in contacts]), mu, edges)  # (3, m)
+        m = G.shape[1]
+        sizes = [len(c[2]) * edges for c in contacts]
+        patch = np.repeat(np.arange(len(contacts)), sizes)
+        which.append(i)
+        for d in DIRECTIONS:
+            # Maximise s such that G lambda + s d = 0: the contacts balance a force s d on the
+            # object; each patch's normal force (the sum of its points' edge multipliers) bounded.
+            rows_ub.append(n_ub + patch)
+            cols_ub.append(n_var + np.arange(m))
+            b_ub.append([c[3] for c in contacts])
+            block = np.hstack([G, d[:, None]])  # (3, m + 1)
+            r, c = np.nonzero(block)
+            rows_eq.append(n_eq + r)
+            cols_eq.append(n_var + c)
+            vals_eq.append(block[r, c])
+            s_col.append(n_var + m)
+            n_var, n_ub, n_eq = n_var + m + 1, n_ub + len(contacts), n_eq + 3
+    if not which:
+        return out
+    rows_ub, cols_ub = np.concatenate(rows_ub), np.concatenate(cols_ub)
+    A_ub = sparse.csr_array((np.ones(len(rows_ub)), (rows_ub, cols_ub)), shape=(n_ub, n_var))
+    A_eq = sparse.csr_array(
+        (np.concatenate(vals_eq), (np.concatenate(rows_eq), np.concatenate(cols_eq))), shape=(n_eq, n_var)
+    )
+    s_col = np.asarray(s_col)
+    cost = np.zeros(n_var)
+    cost[s_col] = -1.0
+    res = linprog(
+        cost, A_ub=A_ub, b_ub=np.concatenate(b_ub), A_eq=A_eq, b_eq=np.zeros(n_eq), bounds=(0, None), method="highs"
+    )
+    if res.status != 0:
+        # Every block is feasible (all forces 0) and bounded (by its patches' bounds), so this is the
+        # solver's trouble, not the programme's: one by one then, so that it costs one candidate.
+        return np.array([[_capacity_one(c, mu, edges, d) for d in DIRECTIONS] for c in contact_sets])
+    # Blocks were laid out candidate by candidate, each candidate's in DIRECTIONS order.
+    out[which] = res.x[s_col].reshape(len(which), len(DIRECTIONS))
+    return out
+
+
+def _capacity_one(contacts, mu, edges, d) -> float:
+    """capacity() of one candidate along one direction d (3,), a programme of its own."""
     if len(contacts) < 1:
-        return np.zeros(len(DIRECTIONS))
-    G = _cone_forces(np.concatenate([c[2] for c in contacts]), mu, edges)  # (3, m)
+        return 0.0
+    G = _cone_forces(np.concatenate([c[2] for c in contacts]), mu, edges)
     m = G.shape[1]
-    # Each patch's normal force (the sum of its points' edge multipliers) is bounded.
     A_ub = np.zeros((len(contacts), m + 1))
     start = 0
     for i, c in enumerate(contacts):
         k = len(c[2]) * edges
         A_ub[i, start : start + k] = 1.0
         start += k
-    bounds = np.array([c[3] for c in contacts])
-    out = np.zeros(len(DIRECTIONS))
     cost = np.zeros(m + 1)
     cost[-1] = -1.0
-    for k, d in enumerate(DIRECTIONS):
-        # Maximise s such that G lambda + s d = 0: the contacts balance a force s d on the object.
-        A_eq = np.hstack([G, d[:, None]])
-        res = linprog(
-            cost, A_ub=A_ub, b_ub=bounds, A_eq=A_eq, b_eq=np.zeros(3), bounds=[(0, None)] * (m + 1), method="highs"
-        )
-        out[k] = -res.fun if res.status == 0 else 0.0
-    return out
+    res = linprog(
+        cost, A_ub=A_ub, b_ub=[c[3] for c in contacts], A_eq=np.hstack([G, d[:, None]]), b_eq=np.zeros(3),
+        bounds=(0, None), method="highs",
+    )  # fmt: skip
+    return -res.fun if res.status == 0 else 0.0
 
 
 def _patch(tree, p_WO, n_WO, points, spacing):
@@ -213,7 +263,7 @@ def assess(
         for i in np.nonzero(g.min(axis=1) <= config.palm_reach)[0]:
             p_c, n_c = _patch(tree, problem.p_WO, problem.n_WO, pts[i][g[i] <= config.palm_reach], config.patch_spacing)
             contacts[i].append(("palm", p_c, n_c, config.palm_force))
-    cap = np.array([capacity(c, mu, config.cone_edges) for c in contacts]).reshape(n, len(DIRECTIONS))
+    cap = capacities(contacts, mu, config.cone_edges)
     holds = cap.min(axis=1) >= needed
     return Holdability(contacts, reached, cap, needed, holds)
 

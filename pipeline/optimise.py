@@ -34,6 +34,16 @@ class OptimiseConfig:
     initial_samples: int = 20000
     # Annealing steps.
     steps: int = 200
+    # The authors' framework's pruning (golem-algorithm-notes.md, "Pruning": the best 10% annealed
+    # for the first 10% of the steps, the best 10% of those for the rest): [[fraction of the steps,
+    # fraction of the candidates]] pairs, each keeping that fraction of all the candidates, the best
+    # by their best score so far, annealing from that step on. The others stop where they are, at
+    # their best, and are returned with the rest (the refinement may still walk down to them).
+    # Empty (the default): every candidate anneals every step. Measured with [[0.1, 0.5], [0.5,
+    # 0.25]] (README, Measured here): the annealing about 1.7x faster, experiment 1 novel 44/63
+    # against 46/63 without (4 trials lost, 2 gained; 47 against 48 verified), training 29/30 both;
+    # the best scores of hard pairs lower (a power grasp on a herring tin lying flat).
+    prune: list[list[float]] = dataclasses.field(default_factory=list)
     # Temperature schedule, linear from t_start to t_end. The candidates start at the best of many
     # samples, so the schedule starts cool: from 1.0 they wander out of their basins (measured on
     # self-transfer: 16-28 mm from the demonstration instead of 7-10 mm).
@@ -508,13 +518,22 @@ def perturb(X_WH, q, T, cfg, kin, rng):
 
 def anneal(problem: Problem, X_WH, q, rng, steps=None, progress=None):
     """Anneals every candidate together; returns (X_WH, q, score, per-link) of each one's best.
+    At each of config.prune's steps only the best (by their best score so far) anneal on.
     progress: called as progress("annealing", step, steps) after each step."""
     cfg = problem.config
     steps = cfg.steps if steps is None else steps
+    n = len(q)
+    cuts = {int(round(f * steps)): max(1, int(round(keep * n))) for f, keep in cfg.prune}
     cur_X, cur_q = X_WH, q
     cur_s, cur_l = score(problem, cur_X, cur_q)
     best_X, best_q, best_s, best_l = cur_X.copy(), cur_q.copy(), cur_s.copy(), cur_l.copy()
+    # The candidates still annealing (indices into the best_ arrays); cur_ hold only theirs.
+    active = np.arange(n)
     for k in range(steps):
+        if cuts.get(k, n) < len(active):
+            top = np.argsort(-best_s[active], kind="stable")[: cuts[k]]
+            active = active[top]
+            cur_X, cur_q, cur_s, cur_l = cur_X[top], cur_q[top], cur_s[top], cur_l[top]
         T = cfg.t_start + (cfg.t_end - cfg.t_start) * k / max(steps - 1, 1)
         new_X, new_q = perturb(cur_X, cur_q, T, cfg, problem.kin, rng)
         new_s, new_l = score(problem, new_X, new_q)
@@ -524,13 +543,9 @@ def anneal(problem: Problem, X_WH, q, rng, steps=None, progress=None):
         cur_q = np.where(accept[:, None], new_q, cur_q)
         cur_s = np.where(accept, new_s, cur_s)
         cur_l = np.where(accept[:, None], new_l, cur_l)
-        better = cur_s > best_s
-        best_X[better], best_q[better], best_s[better], best_l[better] = (
-            cur_X[better],
-            cur_q[better],
-            cur_s[better],
-            cur_l[better],
-        )
+        better = cur_s > best_s[active]
+        at = active[better]
+        best_X[at], best_q[at], best_s[at], best_l[at] = cur_X[better], cur_q[better], cur_s[better], cur_l[better]
         if progress is not None:
             progress("annealing", k + 1, steps)
     return best_X, best_q, best_s, best_l

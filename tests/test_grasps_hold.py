@@ -83,6 +83,27 @@ def test_capacity_of_a_pinch_is_its_grip_across_and_friction_along():
     assert alone[0] == pytest.approx(10.0) and alone[1:] == pytest.approx([0.0] * 5, abs=1e-9)
 
 
+def test_capacities_in_one_programme_are_each_candidates_own():
+    from pipeline.grasp_quality import DIRECTIONS, _capacity_one, capacities
+
+    # Random patches on random candidates, one with no contact at all: the blocks of the one
+    # programme give each candidate's capacity as its own programmes do, direction by direction.
+    rng = np.random.default_rng(3)
+    sets = []
+    for k in range(6):
+        patches = []
+        for f in range(k % 4):
+            m = int(rng.integers(1, 5))
+            normals = rng.normal(size=(m, 3))
+            patches.append((f"f{f}", rng.normal(size=(m, 3)) * 0.02, normals, float(rng.uniform(2.0, 30.0))))
+        sets.append(patches)
+    together = capacities(sets, 0.3)
+    apart = np.array([[_capacity_one(c, 0.3, 8, d) for d in DIRECTIONS] for c in sets])
+    assert together.shape == (6, 6) and np.abs(together[0]).max() == 0.0
+    assert together == pytest.approx(apart, abs=1e-7)
+    assert apart[1:].max() > 1.0  # the random patches do hold something somewhere
+
+
 def test_same_collision_pairs_in_refinement_and_physics():
     """Whatever robot pairs the simulation collides, the refinement's collision queries check, the
     arm against its own hand included."""

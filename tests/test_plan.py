@@ -201,6 +201,28 @@ def test_the_compiled_proposal_is_the_numpy_one(handle_problem):
     np.testing.assert_allclose(qq, ref_q, atol=1e-15)
 
 
+def test_pruning_anneals_on_only_the_best(handle_problem):
+    """optimise.prune: from its step on, only the kept fraction (the best by their score so far)
+    anneals; the others are returned as they were. Without it every candidate moves."""
+    import dataclasses
+
+    from pipeline.optimise import anneal, initialise, score
+
+    problem, _ = handle_problem
+    X_WH, q = initialise(problem, 200, np.random.default_rng(11))
+    s0, _ = score(problem, X_WH, q)
+    pruned = dataclasses.replace(problem, config=dataclasses.replace(problem.config, prune=[[0.0, 0.1]]))
+    X, qq, s, _ = anneal(pruned, X_WH, q, np.random.default_rng(12), steps=10)
+    kept = np.argsort(-s0, kind="stable")[:20]
+    rest = np.setdiff1d(np.arange(200), kept)
+    assert (
+        np.array_equal(s[rest], s0[rest]) and np.array_equal(X[rest], X_WH[rest]) and np.array_equal(qq[rest], q[rest])
+    )
+    assert (s[kept] > s0[kept]).sum() >= 10  # the kept ones do anneal
+    _, _, s_all, _ = anneal(problem, X_WH, q, np.random.default_rng(12), steps=10)
+    assert (s_all[rest] > s0[rest]).sum() >= 90
+
+
 def test_object_signed_distance_is_outside_positive_inside_negative(handle_problem):
     from scipy.spatial import cKDTree
 
