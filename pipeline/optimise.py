@@ -40,7 +40,7 @@ class OptimiseConfig:
     # by their best score so far, annealing from that step on. The others stop where they are, at
     # their best, and are returned with the rest (the refinement may still walk down to them).
     # Empty (the default): every candidate anneals every step. Measured with [[0.1, 0.5], [0.5,
-    # 0.25]] (README, Measured here): the annealing about 1.7x faster, experiment 1 novel 44/63
+    # 0.25]] (README, Measured here): the optimisation 1.6x faster, experiment 1 novel 44/63
     # against 46/63 without (4 trials lost, 2 gained; 47 against 48 verified), training 29/30 both;
     # the best scores of hard pairs lower (a power grasp on a herring tin lying flat).
     prune: list[list[float]] = dataclasses.field(default_factory=list)
