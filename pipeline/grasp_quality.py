@@ -151,32 +151,13 @@ def capacities(contact_sets: list, mu, edges=8) -> np.ndarray:
     )
     if res.status != 0:
         # Every block is feasible (all forces 0) and bounded (by its patches' bounds), so this is the
-        # solver's trouble, not the programme's: one by one then, so that it costs one candidate.
-        return np.array([[_capacity_one(c, mu, edges, d) for d in DIRECTIONS] for c in contact_sets])
+        # solver's trouble, not the programme's: one candidate at a time then, so that it costs one.
+        if len(which) == 1:
+            return out
+        return np.concatenate([capacities([c], mu, edges) for c in contact_sets])
     # Blocks were laid out candidate by candidate, each candidate's in DIRECTIONS order.
     out[which] = res.x[s_col].reshape(len(which), len(DIRECTIONS))
     return out
-
-
-def _capacity_one(contacts, mu, edges, d) -> float:
-    """capacity() of one candidate along one direction d (3,), a programme of its own."""
-    if len(contacts) < 1:
-        return 0.0
-    G = _cone_forces(np.concatenate([c[2] for c in contacts]), mu, edges)
-    m = G.shape[1]
-    A_ub = np.zeros((len(contacts), m + 1))
-    start = 0
-    for i, c in enumerate(contacts):
-        k = len(c[2]) * edges
-        A_ub[i, start : start + k] = 1.0
-        start += k
-    cost = np.zeros(m + 1)
-    cost[-1] = -1.0
-    res = linprog(
-        cost, A_ub=A_ub, b_ub=[c[3] for c in contacts], A_eq=np.hstack([G, d[:, None]]), b_eq=np.zeros(3),
-        bounds=(0, None), method="highs",
-    )  # fmt: skip
-    return -res.fun if res.status == 0 else 0.0
 
 
 def _patch(tree, p_WO, n_WO, points, spacing):

@@ -83,8 +83,33 @@ def test_capacity_of_a_pinch_is_its_grip_across_and_friction_along():
     assert alone[0] == pytest.approx(10.0) and alone[1:] == pytest.approx([0.0] * 5, abs=1e-9)
 
 
+def _capacity_one(contacts, mu, edges, d) -> float:
+    """The capacity of one candidate's patches along one direction d (3,), a programme of its own."""
+    from scipy.optimize import linprog
+
+    from pipeline.grasp_quality import _cone_forces
+
+    if len(contacts) < 1:
+        return 0.0
+    G = _cone_forces(np.concatenate([c[2] for c in contacts]), mu, edges)
+    m = G.shape[1]
+    A_ub = np.zeros((len(contacts), m + 1))
+    start = 0
+    for i, c in enumerate(contacts):
+        k = len(c[2]) * edges
+        A_ub[i, start : start + k] = 1.0
+        start += k
+    cost = np.zeros(m + 1)
+    cost[-1] = -1.0
+    res = linprog(
+        cost, A_ub=A_ub, b_ub=[c[3] for c in contacts], A_eq=np.hstack([G, d[:, None]]), b_eq=np.zeros(3),
+        bounds=(0, None), method="highs",
+    )  # fmt: skip
+    return -res.fun if res.status == 0 else 0.0
+
+
 def test_capacities_in_one_programme_are_each_candidates_own():
-    from pipeline.grasp_quality import DIRECTIONS, _capacity_one, capacities
+    from pipeline.grasp_quality import DIRECTIONS, capacities
 
     # Random patches on random candidates, one with no contact at all: the blocks of the one
     # programme give each candidate's capacity as its own programmes do, direction by direction.
