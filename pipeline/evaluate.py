@@ -148,6 +148,8 @@ class Trial:
     pushed_mm: float = 0.0
     squeeze_motion_mm: float = 0.0
     disturbances_survived: int | None = None
+    # When the simulation failed during the pushes, its error (the lift's verdict stands).
+    disturbance_error: str | None = None
     # The planner's prediction for the executed candidate (pipeline.grasp_quality): the force its
     # predicted contacts resist in the weakest direction over the force needed, and the fingers
     # predicted to reach the surface; None when not assessed.
@@ -442,6 +444,7 @@ def run_trial_detailed(
         pushed_mm=round(1000 * r.pushed_m, 2),
         squeeze_motion_mm=round(1000 * r.squeeze_motion_m, 2),
         disturbances_survived=r.disturbances_survived,
+        disturbance_error=r.disturbance_error,
         **base,
     )
     return trial, detail

@@ -61,6 +61,9 @@ class LiftResult:
     disturbance_m: list[float] | None = None
     # How many of the pushes it survived (None when not run).
     disturbances_survived: int | None = None
+    # The simulation's error when it failed during the pushes (the first line; None when it did not):
+    # the lift's verdict stands, and the pushes from the one it failed in count as lost.
+    disturbance_error: str | None = None
 
 
 def fingers_touching(plant, plant_context, hand, object_body) -> list[str]:
@@ -227,6 +230,7 @@ def execute_plan(
         np.r_[np.arange(0.25, t_disturb + 1e-9, 0.25), np.arange(t_close, t_closed + 1e-9, closing_dt), marks].round(6)
     )
     lifted_z = lift = forces = None
+    disturbance_error = None
     fingers, stopped = [], []
     off_table = False
 
@@ -239,7 +243,15 @@ def execute_plan(
         if t > t_end + 1e-6 and np.linalg.norm(X_now[:3, 3] - poses["end"][:3, 3]) > 2 * judge.disturbance_max_m:
             # The pushes have already lost the object (it may be falling off the table): the rest fail.
             break
-        simulator.AdvanceTo(float(t))
+        try:
+            simulator.AdvanceTo(float(t))
+        except RuntimeError as e:
+            if t <= t_end + 1e-6:
+                raise
+            # The lift and the hold are judged; the solver failed in a push after them (SAP does, on
+            # rare contact configurations). The pushes not simulated count as not survived.
+            disturbance_error = str(e).splitlines()[0]
+            break
         if on_sample is not None:
             on_sample(float(t), plant, plant_context)
         X_now = plant.EvalBodyPoseInWorld(plant_context, body).GetAsMatrix4()
@@ -313,6 +325,7 @@ def execute_plan(
         stopped_fingers=stopped,
         disturbance_m=disturbance_m,
         disturbances_survived=survived,
+        disturbance_error=disturbance_error,
     )
     return Execution(result=result, closing_trace=closing_trace, plan=plan)
 

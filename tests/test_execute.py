@@ -6,7 +6,7 @@ import dataclasses
 import pytest
 
 from pipeline.demonstration import load_demonstration
-from pipeline.evaluate import run_trial, summary, tables, wilson95
+from pipeline.evaluate import run_trial, run_trial_detailed, summary, tables, wilson95
 from pipeline.learn import learn
 from pipeline.refine import Refined
 from pipeline.scenario import load_scenario
@@ -19,12 +19,18 @@ def rim():
     return scenario, demo, learn(demo, scenario)
 
 
-def test_full_transfer_lifts_the_novel_object(rim):
-    """Learn on the glass, plan on a tea cup, refine (collision queries, IK), simulate: lifted, by physics."""
+@pytest.fixture(scope="module")
+def rim_trial(rim):
+    """The glass's rim grasp on tea cup 1 at one fixed seed (its resting pose, turn, localisation
+    error, the judge's physics and the planner's draws): (Trial, what its stages made)."""
     scenario, demo, learned = rim
-    # One fixed seed (its resting pose, turn, localisation error, the judge's physics and the planner's
-    # draws); the pair's rate is what `evaluate` measures.
-    t = run_trial(scenario, learned, demo, "tea_cup_1", seed=2)
+    return run_trial_detailed(scenario, learned, demo, "tea_cup_1", seed=2)
+
+
+def test_full_transfer_lifts_the_novel_object(rim_trial):
+    """Learn on the glass, plan on a tea cup, refine (collision queries, IK), simulate: lifted, by physics."""
+    # The pair's rate is what `evaluate` measures.
+    t, _ = rim_trial
     assert t.split == "novel" and t.method == "transfer"
     assert t.success, (t.failure_mode, t.lift_m, t.rejections)
     assert t.lift_m >= 0.20 and len(t.fingers) >= 2
@@ -33,6 +39,27 @@ def test_full_transfer_lifts_the_novel_object(rim):
     assert 0.5 <= t.object_friction <= 1.0 and 0.8 <= t.mass_scale <= 1.25
     assert sum(f >= 1.0 for f in t.finger_forces_n.values()) >= 2
     assert t.disturbances_survived is not None and t.verified is not None
+
+
+def test_a_simulation_that_fails_in_the_pushes_keeps_the_lifts_verdict(rim, rim_trial):
+    """The judge's disturbance test comes after the verdict: when the simulation fails during the
+    pushes (here made to, by a push of 10^7 m/s^2 whose contact forces leave the state non-finite;
+    SAP's non-convergence on rare contacts raises the same way), the lift stands, the pushes count as
+    lost and the error is recorded, instead of the whole trial failing as an error."""
+    from pipeline.objects import load_object
+    from pipeline.simulate import execute_plan
+
+    scenario, _, _ = rim
+    t, detail = rim_trial
+    assert t.success and t.disturbance_error is None
+    judge = dataclasses.replace(scenario.evaluation, disturbance_accel=1e7)
+    r = execute_plan(
+        dataclasses.replace(scenario, evaluation=judge), str(load_object("tea_cup_1").sdf_path), detail["X_WO"],
+        detail["refined"].plan, record=False, physics=detail["physics"], disturbance=True,
+    ).result  # fmt: skip
+    assert r.disturbance_error, r.disturbance_error
+    assert r.success and r.lift_m == pytest.approx(t.lift_m, abs=1e-9)
+    assert r.disturbances_survived == 0 and all(d == float("inf") for d in r.disturbance_m)
 
 
 def test_object_out_of_reach_is_a_named_failure(rim):
