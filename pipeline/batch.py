@@ -67,6 +67,9 @@ COLUMNS = (
     # Planning rounds run (1, and one more each time the checks left nothing to execute).
     ("plans", "int64"),
     ("disturbances_survived", "int64"),
+    # The first line of the simulation's error when it failed during the pushes (the lift's verdict
+    # stands, the pushes from that one on count as lost); null when it did not.
+    ("disturbance_error", "string"),
     # With --demo auto (the hand's whole library): the demonstration whose grasp was executed.
     ("chosen_demo", "string"),
     ("worker_pid", "int64"),
@@ -221,6 +224,7 @@ def run_object(scenario_yaml: str, learned, demo, object_id: str, seed: int, par
             verify_score=t.verify_score,
             plans=int(t.plans),
             disturbances_survived=t.disturbances_survived,
+            disturbance_error=t.disturbance_error,
             chosen_demo=t.chosen_demo,
         )
     except Exception as e:  # noqa: BLE001 - a batch records every failure of an object and goes on

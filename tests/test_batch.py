@@ -48,6 +48,24 @@ def test_latest_row_wins_when_a_crash_left_two(tmp_path):
     assert read_results(tmp_path).column("success").to_pylist() == [True]
 
 
+def test_rows_keep_the_pushes_error_and_rows_from_before_that_column_still_read(tmp_path):
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    from pipeline.batch import COLUMNS
+
+    store = ResultStore(tmp_path)
+    store.write(_row("a", success=True, disturbances_survived=2, disturbance_error="RuntimeError: SAP failed"))
+    # A row a batch wrote before the column existed: the same table less that column.
+    old = [(n, getattr(pa, k)()) for n, k in COLUMNS if n != "disturbance_error"]
+    table = pa.Table.from_pylist([_row("b", success=True)], schema=pa.schema(old))
+    pq.write_table(table, store.folder / "0-old.parquet")
+    rows = {r["object"]: r for r in read_results(tmp_path).to_pylist()}
+    assert rows["a"]["disturbance_error"] == "RuntimeError: SAP failed" and rows["a"]["disturbances_survived"] == 2
+    assert rows["b"]["success"] and rows["b"]["disturbance_error"] is None
+    assert store.read_all().num_rows == 2
+
+
 def test_objects_from_a_folder_or_a_pattern(tmp_path):
     write_random_objects(tmp_path, 3, seed=4)
     (tmp_path / "notes.txt").write_text("not an object")
