@@ -10,7 +10,7 @@ import time
 import psutil
 import pytest
 
-from pipeline.batch import ResultStore, find_objects, object_seed, plan_batch, read_results
+from pipeline.batch import COLUMNS, ResultStore, find_objects, object_seed, plan_batch, read_results
 from pipeline.errors import UserError
 from pipeline.random_objects import KINDS, random_object, write_random_objects
 
@@ -51,8 +51,6 @@ def test_latest_row_wins_when_a_crash_left_two(tmp_path):
 def test_rows_keep_the_pushes_error_and_rows_from_before_that_column_still_read(tmp_path):
     import pyarrow as pa
     import pyarrow.parquet as pq
-
-    from pipeline.batch import COLUMNS
 
     store = ResultStore(tmp_path)
     store.write(_row("a", success=True, disturbances_survived=2, disturbance_error="RuntimeError: SAP failed"))
