@@ -197,6 +197,11 @@ def plan_library(models: list, points: np.ndarray, normals: np.ndarray, scenario
     t["features_s"] = time.perf_counter() - t0
     results, ranking = {}, []
     surface = None
+    # Each type's best `candidates` clusters are assessed, not more: for a type none of whose best
+    # clusters holds, the library's other types are what is tried next (assessing on would cost each
+    # type that does not suit the object several seconds).
+    hold = dataclasses.replace(scenario.planning.hold, max_candidates=0)
+    scenario = dataclasses.replace(scenario, planning=dataclasses.replace(scenario.planning, hold=hold))
     for m in models:
         t0 = time.perf_counter()
         # The collision points and their signed distance are the first plan's for every one (one hand).

@@ -12,7 +12,7 @@ import time
 import numpy as np
 
 from pipeline.features import compute_features
-from pipeline.grasp_quality import HoldConfig, assess
+from pipeline.grasp_quality import Holdability, HoldConfig, assess, tiers
 from pipeline.grasp_quality import rank as rank_by_holding
 from pipeline.hand import load_hand
 from pipeline.kinematics import hand_geometry
@@ -155,12 +155,14 @@ def plan(
     if cfg.hold.candidates > 0 and clusters:
         # The clusters that can hold first (each group in score order), then the rest.
         t0 = time.perf_counter()
-        head, tail = clusters[: cfg.hold.candidates], clusters[cfg.hold.candidates :]
-        reps = np.array([c["representative"] for c in head])
         fingers = grip_fingers(learned, problem.kin.hand)
-        holdability = assess(problem, X[reps], q[reps], fingers, cfg.hold, openings[reps])
         reach = min(2, len(fingers))
-        order = rank_by_holding(s[reps], holdability, reach, clear[reps]) if cfg.hold.rank else np.arange(len(reps))
+        reps = np.array([c["representative"] for c in clusters])
+        holdability = assess_clusters(problem, X[reps], q[reps], openings[reps], clear[reps], fingers, cfg.hold)
+        k = len(holdability.holds)
+        head, tail = clusters[:k], clusters[k:]
+        reps = reps[:k]
+        order = rank_by_holding(s[reps], holdability, reach, clear[reps]) if cfg.hold.rank else np.arange(k)
         clusters = [head[i] for i in order] + tail
         holdability = _reordered(holdability, order)
         t["hold_s"] = time.perf_counter() - t0
@@ -174,6 +176,29 @@ def grip_fingers(learned, hand) -> list[str]:
     (every finger of the hand's closing section when it names none)."""
     named = [f for f in learned.grip_fingers if f in hand.closing.fingers]
     return named or list(hand.closing.fingers)
+
+
+def assess_clusters(problem, X_WH, q, openings, clear, fingers: list[str], config: HoldConfig) -> Holdability:
+    """The Holdability (pipeline.grasp_quality.assess) of the first k of n cluster representatives
+    X_WH (n, 4, 4), q (n, D), best scored first, with their arrival openings and whether they arrive
+    clear ((n,) each): config.candidates of them, then as many more at a time while none of those
+    assessed holds and arrives clear (tier 0), up to config.max_candidates."""
+    reach = min(2, len(fingers))
+    cap = min(len(q), max(config.candidates, config.max_candidates))
+    k = min(config.candidates, cap)
+    h = assess(problem, X_WH[:k], q[:k], fingers, config, openings[:k])
+    while k < cap and not (tiers(h, reach, clear[:k]) == 0).any():
+        m = min(k + config.candidates, cap)
+        more = assess(problem, X_WH[k:m], q[k:m], fingers, config, openings[k:m])
+        h = dc.replace(
+            h,
+            contacts=h.contacts + more.contacts,
+            reached=h.reached + more.reached,
+            capacity=np.concatenate([h.capacity, more.capacity]),
+            holds=np.concatenate([h.holds, more.holds]),
+        )
+        k = m
+    return h
 
 
 def _reordered(h, order):
