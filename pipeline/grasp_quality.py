@@ -33,11 +33,11 @@ class HoldConfig:
     rank: bool = True
     # Cluster representatives assessed, best scored first (the rest follow in score order).
     candidates: int = 30
-    # While none of those assessed is predicted to hold and arrive clear, the next `candidates` are
-    # assessed too, up to this many in all (candidates or fewer: the first `candidates` only). On a
-    # grasp type that does not suit the object's pose (a power grasp on a sugar box lying flat) none
-    # of the best-scored 30 clusters holds where some lower ones do: 38 of that plan's 520 clusters.
-    # The plan that finds one costs the assessment of each batch more (most plans stop at the first).
+    # When none of those is predicted to hold and arrive clear, the rest are assessed too, up to this
+    # many in all (candidates or fewer: the first `candidates` only). On a grasp type that does not
+    # suit the object's pose (a power grasp on a sugar box lying flat) none of the best-scored 30
+    # clusters holds where some lower ones do: 38 of that plan's 520 clusters. Such a plan costs
+    # seconds more (the first 30 about 0.25 s, 300 about 2.3 s); most plans stop at the first 30.
     max_candidates: int = 1000
     # The planner's nominal friction of the object; the wrench space uses half of it.
     friction: float = 0.6

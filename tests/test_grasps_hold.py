@@ -284,10 +284,10 @@ def test_holdability_ranks_the_clusters_that_hold_first(glass_plan):
 
 
 @pytest.mark.slow
-def test_the_assessment_goes_on_down_the_clusters_while_none_holds_and_arrives_clear(glass_plan):
-    """A plan assesses its best `candidates` clusters, then the next as many at a time while none of
-    those assessed holds and arrives clear, up to max_candidates: here representatives the plan
-    found not to (tier 1-3) come first, then one that does (tier 0)."""
+def test_the_assessment_goes_on_down_the_clusters_when_none_of_the_first_holds_and_arrives_clear(glass_plan):
+    """A plan assesses its best `candidates` clusters and, when none of them holds and arrives clear,
+    the rest too, up to max_candidates: here representatives the plan found not to (tier 1-3) come
+    first, then one that does (tier 0), then more that do not."""
     from pipeline.grasp_quality import tiers
     from pipeline.plan import assess_clusters, grip_fingers
 
@@ -297,7 +297,7 @@ def test_the_assessment_goes_on_down_the_clusters_while_none_holds_and_arrives_c
     reps = np.array([c["representative"] for c in result.clusters[: len(h.holds)]])
     tier = tiers(h, min(2, len(fingers)), result.clear[reps])
     no, yes = np.nonzero(tier > 0)[0], np.nonzero(tier == 0)[0]
-    assert len(no) >= 3 and len(yes) >= 1, tier
+    assert len(no) >= 5 and len(yes) >= 1, tier
     picked = np.concatenate([no[:3], yes[:1], no[3:5]])
     r = reps[picked]
 
@@ -306,15 +306,17 @@ def test_the_assessment_goes_on_down_the_clusters_while_none_holds_and_arrives_c
         args = (result.X_WH[rows], result.q[rows], result.openings[rows], result.clear[rows], fingers, cfg)
         return assess_clusters(result.problem, *args)
 
-    # Two at a time: the first two do not, the next two include the one that does.
+    # Two at a time: the first two do not, so all six are assessed, each as the plan assessed it.
     two = assessed(2, 100)
-    assert len(two.holds) == 4
-    assert two.holds.tolist() == h.holds[picked[:4]].tolist()
-    np.testing.assert_allclose(two.capacity, h.capacity[picked[:4]], rtol=1e-6, atol=1e-6)
+    assert len(two.holds) == 6
+    assert two.holds.tolist() == h.holds[picked].tolist()
+    np.testing.assert_allclose(two.capacity, h.capacity[picked], rtol=1e-6, atol=1e-6)
     # Bounded by max_candidates (or by the clusters there are), and off below `candidates`.
     assert len(assessed(2, 3).holds) == 3
     assert len(assessed(2, 0).holds) == 2
     assert len(assessed(2, 100, r[:3]).holds) == 3
+    # The first two include the one that does: the rest are not assessed.
+    assert len(assessed(2, 100, reps[np.concatenate([yes[:1], no[:5]])]).holds) == 2
 
 
 def test_the_ranking_puts_what_holds_and_arrives_clear_first():
