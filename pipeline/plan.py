@@ -188,8 +188,8 @@ def assess_clusters(problem, X_WH, q, openings, clear, fingers: list[str], confi
     k = min(config.candidates, cap)
     h = assess(problem, X_WH[:k], q[:k], fingers, config, openings[:k])
     # All of them, not up to the first batch with a tier-0 one: the ranking then holds every tier-0
-    # cluster first, and verification and replanning get the lower ones when the best fails (going on
-    # only to the first such batch lost 5 of experiment 1's 63 novel trials against this).
+    # cluster first, and verification and replanning get the lower ones when the best fails
+    # (experiment 1's novel trials: the first 30 only 40/63, on to the first such batch 41, all 44).
     if (tiers(h, reach, clear[:k]) == 0).any():
         return h
     while k < cap:
