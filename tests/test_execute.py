@@ -43,16 +43,17 @@ def test_full_transfer_lifts_the_novel_object(rim_trial):
 
 def test_a_simulation_that_fails_in_the_pushes_keeps_the_lifts_verdict(rim, rim_trial):
     """The judge's disturbance test comes after the verdict: when the simulation fails during the
-    pushes (here made to, by a push of 10^7 m/s^2 whose contact forces leave the state non-finite;
-    SAP's non-convergence on rare contacts raises the same way), the lift stands, the pushes count as
-    lost and the error is recorded, instead of the whole trial failing as an error."""
+    pushes (here made to, by a push of 10^9 m/s^2 that leaves the state non-finite: on 2026-12-21's
+    packages 10^7 no longer did, it flung the object clear instead; SAP's non-convergence on rare
+    contacts raises the same way), the lift stands, the pushes count as lost and the error is
+    recorded, instead of the whole trial failing as an error."""
     from pipeline.objects import load_object
     from pipeline.simulate import execute_plan
 
     scenario, _, _ = rim
     t, detail = rim_trial
     assert t.success and t.disturbance_error is None
-    judge = dataclasses.replace(scenario.evaluation, disturbance_accel=1e7)
+    judge = dataclasses.replace(scenario.evaluation, disturbance_accel=1e9)
     r = execute_plan(
         dataclasses.replace(scenario, evaluation=judge), str(load_object("tea_cup_1").sdf_path), detail["X_WO"],
         detail["refined"].plan, record=False, physics=detail["physics"], disturbance=True,
@@ -69,7 +70,11 @@ def test_object_out_of_reach_is_a_named_failure(rim):
     far = dataclasses.replace(demo, object=dataclasses.replace(demo.object, xy=[2.0, 0.0]))
     t = run_trial(scenario, learned, far, "tea_cup_1", seed=0)
     assert not t.success and t.failure_mode == "unreachable", (t.failure_mode, t.rejections)
-    assert t.sim_s == 0.0 and set(t.rejections) == {"unreachable"}
+    # The free hand's collisions are checked before the arm's reach (pipeline.refine), so a candidate
+    # whose hand would meet the object on the way is rejected for that; every other is beyond the arm.
+    others = {r: n for r, n in t.rejections.items() if r != "unreachable"}
+    assert t.sim_s == 0.0 and t.rejections.get("unreachable", 0) > sum(others.values()), t.rejections
+    assert all(r.startswith("collision (hand-") for r in others), others
 
 
 def test_the_planner_plans_again_when_nothing_verifies(rim):
