@@ -264,13 +264,13 @@ def run_trial(
     )[0]
 
 
-def _verify(scenario, workcell, candidates, refined, result, p, partial, demo, kin, rng, mass_kg):
+def _verify(scenario, workcell, candidates, refined, result, p, n, partial, demo, kin, rng, mass_kg):
     """(refined, verified, seconds, score): simulates the feasible candidates, best first, on the
     object as perceived, and returns the first that holds there (verified True), or, when none of
     verify.candidates does, the one that got furthest (Verifier.score; the best-ranked of equals;
     verified False); verified and score None when nothing was simulated (no feasible candidate, or
     verification off). Each next feasible candidate is refined only when the one before it failed.
-    mass_kg: the object's nominal mass."""
+    mass_kg: the object's nominal mass. p, n: the cloud the planner saw and its normals."""
     verify_cfg = scenario.planning.verify
     if verify_cfg.candidates <= 0 or refined.plan is None:
         return refined, None, 0.0, None
@@ -278,7 +278,7 @@ def _verify(scenario, workcell, candidates, refined, result, p, partial, demo, k
     current, tried, verified = refined, 0, False
     rejected = list(refined.rejected)
     best = (-1.0, refined, rejected)
-    with Verifier(scenario, result.grid, p, partial, rng, mass_kg) as verifier:
+    with Verifier(scenario, result.grid, p, partial, rng, mass_kg, n) as verifier:
         while current.plan is not None and tried < verify_cfg.candidates:
             tried += 1
             score = verifier.score(current.plan)
@@ -359,7 +359,7 @@ def run_trial_detailed(
 
         # The robot is told the object's nominal mass (the judge draws the true one around it).
         refined, verified, verify_s, score = _verify(
-            scenario, workcell, candidates, refined, result, p, partial, demo, kin, rng, model.mass
+            scenario, workcell, candidates, refined, result, p, n, partial, demo, kin, rng, model.mass
         )
         fallback = (score, result, refined, verified)
         # When the planner's own checks leave nothing to execute (no feasible candidate, or none that
@@ -377,7 +377,7 @@ def run_trial_detailed(
             refined = refine(workcell, candidates, demo, kin, scenario.refine, scenario.motion, rng)
             refine_s += refined.refine_s
             refined, verified, s, score = _verify(
-                scenario, workcell, candidates, refined, result, p, partial, demo, kin, rng, model.mass
+                scenario, workcell, candidates, refined, result, p, n, partial, demo, kin, rng, model.mass
             )
             verify_s += s
             best_score, _, best_refined, _ = fallback

@@ -3,14 +3,15 @@ only from what the planner perceived, and execute the first that holds.
 
 The model never sees the true object: its surface is the planner's own voxelised signed distance of
 the cloud it saw (pipeline.optimise.CompiledScorer), cut into convex parts (the inside voxels
-clustered by k-means, each cluster replaced by its convex hull: a cup's cavity and a handle's hole
-stay open); a cloud seen from two views only, whose back is unknown, is closed by its convex hull
-down to the table. Its mass is the object's nominal mass where the robot is told it (the judge
-draws the true one around it), else the volume of the cloud's convex hull times a nominal density; it
-must hold at the corners of household objects' physics that fail grasps (slippery and heavy,
-grippy and light). The candidate's joint-space plan is executed
-on it from the pre-grasp (the path from home does not touch the object), and the judge's rule
-(lifted, held by enough fingers) decides.
+clustered by k-means, each cluster replaced by its convex hull, and a hull that stands proud of the
+perceived surface, as the chord of a curved wall does, split until none does: a cup's cavity and a
+handle's hole stay open, its wall as thin as it was seen); a cloud seen from two views only, whose
+back is unknown, is closed by its convex hull down to the table. Its mass is the object's nominal
+mass where the robot is told it (the judge draws the true one around it), else the volume of the
+cloud's convex hull times a nominal density; it must hold at the corners of household objects'
+physics that fail grasps (slippery and heavy, grippy and light). The candidate's joint-space plan is
+executed on it from the pre-grasp (the path from home does not touch the object), and the judge's
+rule (lifted, held by enough fingers) decides.
 """
 
 import dataclasses
@@ -48,8 +49,15 @@ class VerifyConfig:
     # at 0.5, toppled at 0.95).
     density: float = 400.0
     physics: list[list[float]] = dataclasses.field(default_factory=lambda: [[0.5, 1.25], [1.0, 0.8]])
-    # Convex parts of the perceived surface (k-means clusters of its inside voxels).
+    # Convex parts of the perceived surface: first this many k-means clusters of its inside voxels;
+    # then a part that stands more than `bulge` (m) proud of the perceived surface is split in two,
+    # again and again, up to max_parts in all. Measured on a tea cup (3 mm wall, 45 mm radius): 24
+    # parts alone fill each arc's chord, a wall 7 mm thick at the rim and 1.7x the cup's volume,
+    # and its rim grasps held on the model with fingers pressing where the cup has no wall (they
+    # closed on nothing on the cup itself).
     parts: int = 24
+    bulge: float = 0.0015
+    max_parts: int = 128
     # The verification's lift: None, the plan's own (the one the judge executes); or a shorter one,
     # lift_m (m) in lift_s (s). Then the hold (s). A short lift passes grasps that turn in the hand
     # and slide out later in the lift: on the Allegro's YCB set, 4 of 15 grasps verified on a 0.06 m
@@ -70,10 +78,33 @@ def _hull(points: np.ndarray):
     return hull if hull.volume > 1e-9 else None
 
 
-def perceived_parts(grid, p_WO: np.ndarray, partial: bool, n_parts: int, rng: np.random.Generator) -> list:
+def _bulge(hull, tree: cKDTree, p_WO: np.ndarray, n_WO: np.ndarray, reach: float, floor: float) -> float:
+    """How far (m) the convex part `hull` stands proud of the perceived surface: the largest height
+    of its surface (its faces' centroids and samples) over the tangent plane of the nearest cloud
+    point (p_WO, n_WO (m, 3), outward normals; `tree` over p_WO), where a cloud point is within
+    `reach` and above `floor` (the table, where the cloud has no points)."""
+    samples = np.vstack([hull.triangles_center, trimesh.sample.sample_surface(hull, 64, seed=0)[0]])
+    samples = samples[samples[:, 2] >= floor]
+    if not len(samples):
+        return 0.0
+    dist, k = tree.query(samples, distance_upper_bound=reach)
+    known = np.isfinite(dist)
+    if not known.any():
+        return 0.0
+    k = k[known]
+    return float(np.max(np.einsum("ij,ij->i", samples[known] - p_WO[k], n_WO[k])))
+
+
+def perceived_parts(
+    grid, p_WO: np.ndarray, partial: bool, n_parts: int, rng: np.random.Generator, n_WO: np.ndarray | None = None,
+    bulge: float = np.inf, max_parts: int | None = None,
+) -> list:  # fmt: skip
     """Convex trimeshes (world frame) of the object as perceived: k-means clusters of the inside
     voxels of its signed-distance grid (pipeline.optimise.SignedDistanceGrid), each by its convex
-    hull; for a partial cloud, the convex hull of the points and their shadow on the table (z = 0)."""
+    hull; with the cloud's outward normals n_WO (m, 3), each hull that stands more than `bulge` (m)
+    proud of the perceived surface (a chord across a cup's curved wall) is split in two by k-means,
+    until none does or there are max_parts (None: n_parts); for a partial cloud, the
+    convex hull of the points and their shadow on the table (z = 0)."""
     if partial:
         floor = p_WO.copy()
         floor[:, 2] = 0.0
@@ -90,15 +121,46 @@ def perceived_parts(grid, p_WO: np.ndarray, partial: bool, n_parts: int, rng: np
     # Each part is the hull of its inside voxels' centres and of the cloud's points nearest them:
     # the perceived surface itself (the voxels' corners would stand up to 2 mm proud of it, and a
     # finger would find on the model a contact it misses on the object).
-    _, nearest = cKDTree(centres).query(p_WO)
+    # Each part reaches one voxel into its neighbours (centres within a voxel's diagonal): adjacent
+    # parts overlap rather than leave slits up to a voxel wide between their hulls, which would cut
+    # a thin wall through.
+    voxels = cKDTree(centres)
+    _, nearest = voxels.query(p_WO)
     surface = label[nearest]
-    parts = []
-    for j in range(k):
-        pts = np.vstack([centres[label == j], p_WO[surface == j]])
+
+    def part(members: np.ndarray, points: np.ndarray):
+        grown = np.unique(np.concatenate(voxels.query_ball_point(centres[members], 1.01 * np.sqrt(3) * h)))
+        pts = np.vstack([centres[grown], p_WO[points], p_WO[np.isin(nearest, grown)]])
         pts[:, 2] = np.maximum(pts[:, 2], 0.0)
-        hull = _hull(pts)
-        if hull is not None:
+        return _hull(pts)
+
+    groups = [(np.nonzero(label == j)[0], np.nonzero(surface == j)[0]) for j in range(k)]
+    max_parts = n_parts if max_parts is None else max_parts
+    refine = n_WO is not None and np.isfinite(bulge) and max_parts > len(groups)
+    tree = cKDTree(p_WO) if refine else None
+    parts, queue = [], [(g, part(*g)) for g in groups]
+    while queue:
+        (members, points), hull = queue.pop(0)
+        if hull is None:
+            continue
+        split = (
+            refine
+            and len(parts) + len(queue) + 2 <= max_parts
+            and len(members) >= 8
+            and _bulge(hull, tree, p_WO, n_WO, grid.reach, h) > bulge
+        )
+        if not split:
             parts.append(hull)
+            continue
+        # Two clusters of the part's voxels; each surface point goes with the nearer one.
+        _, sub = kmeans2(centres[members], 2, seed=rng, minit="++")
+        if sub.min() == sub.max():
+            parts.append(hull)
+            continue
+        _, near = cKDTree(centres[members]).query(p_WO[points])
+        for j in (0, 1):
+            g = (members[sub == j], points[sub[near] == j])
+            queue.append((g, part(*g)))
     return parts
 
 
@@ -110,12 +172,15 @@ def perceived_object(
     folder: Path,
     rng: np.random.Generator,
     mass_kg: float | None = None,
+    n_WO: np.ndarray | None = None,
 ) -> str | None:
     """Writes the perceived object (its convex parts and an SDF of one free body whose frame is the
     world's, so that it starts where it was perceived) into `folder`; returns the SDF file's path,
     or None when nothing solid was perceived. mass_kg: the object's nominal mass (None: the cloud's
-    hull volume times config.density); the inertia is the hull's, scaled to that mass."""
-    parts = perceived_parts(grid, p_WO, partial, config.parts, rng)
+    hull volume times config.density); the inertia is the hull's, scaled to that mass. n_WO: the
+    cloud's outward normals (m, 3), with which no part stands more than config.bulge proud of the
+    perceived surface (None: config.parts parts as k-means cuts them)."""
+    parts = perceived_parts(grid, p_WO, partial, config.parts, rng, n_WO, config.bulge, config.max_parts)
     if not parts:
         return None
     hull = _hull(p_WO)
@@ -141,12 +206,14 @@ class Verifier:
     """The perceived object as a simulation model, and the judge's rule applied to a plan on it."""
 
     def __init__(
-        self, scenario, grid, p_WO: np.ndarray, partial: bool, rng: np.random.Generator, mass_kg: float | None = None
-    ):
-        """mass_kg: the object's nominal mass, as the robot is told it (None: from the cloud's volume)."""
+        self, scenario, grid, p_WO: np.ndarray, partial: bool, rng: np.random.Generator, mass_kg: float | None = None,
+        n_WO: np.ndarray | None = None,
+    ):  # fmt: skip
+        """mass_kg: the object's nominal mass, as the robot is told it (None: from the cloud's volume);
+        n_WO: the cloud's outward normals (m, 3), for parts that follow a curved wall (perceived_object)."""
         cfg = scenario.planning.verify
         self._tmp = tempfile.TemporaryDirectory(prefix="grasp-transfer-verify-")
-        self.sdf = perceived_object(grid, p_WO, partial, cfg, Path(self._tmp.name), rng, mass_kg)
+        self.sdf = perceived_object(grid, p_WO, partial, cfg, Path(self._tmp.name), rng, mass_kg, n_WO)
         judge = scenario.evaluation
         self.scenario, self.lift = scenario, None
         if cfg.lift_m is not None:

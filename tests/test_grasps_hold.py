@@ -408,6 +408,42 @@ def test_the_perceived_model_covers_the_cloud_and_keeps_a_mugs_cavity_open():
     assert parts_signed_distance(parts, centre[None])[0] > gap.max() - 0.005
 
 
+def test_the_perceived_model_follows_a_cups_curved_wall_and_leaves_the_air_beside_it_empty():
+    """Convex parts cut by k-means alone fill the chord of each arc of a cup's curved wall: a 3 mm
+    wall stands 7 mm thick on the model, and fingers that close on nothing at the cup press on it.
+    With the cloud's normals, parts that stand more than verify.bulge proud of the surface are split:
+    the air 3 mm off the perceived surface is outside every part, the surface still covered."""
+    from pipeline.features import compute_features
+    from pipeline.objects import load_object, object_cloud, parts_signed_distance
+    from pipeline.optimise import SignedDistanceGrid
+    from pipeline.plan import object_pose
+    from pipeline.verify import perceived_parts
+
+    scenario = load_scenario()
+    cfg = scenario.planning.verify
+    model = load_object("tea_cup_2")
+    X_WO = object_pose(model, scenario.planning)
+    p, n = object_cloud(model, X_WO, np.random.default_rng(0))
+    features = compute_features(p, n, scenario.learning.features)
+    grid = SignedDistanceGrid.from_cloud(features.p, features.n, 0.015, 0.0025)
+    air = features.p[::10] + 0.003 * features.n[::10]
+    air = air[air[:, 2] > 0.005]  # not the table under the foot
+
+    def inside_fraction(normals):
+        parts = perceived_parts(
+            grid, features.p, False, cfg.parts, np.random.default_rng(0), normals, cfg.bulge, cfg.max_parts
+        )
+        covered = parts_signed_distance(parts, features.p[::20])
+        assert np.percentile(covered, 95) < 0.002, np.percentile(covered, 95)
+        return float(np.mean(parts_signed_distance(parts, air) < 0)), len(parts)
+
+    chords, k = inside_fraction(None)
+    following, k_split = inside_fraction(features.n)
+    assert k == cfg.parts and cfg.parts < k_split <= cfg.max_parts
+    assert chords > 0.2, chords  # measured 0.33
+    assert following < 0.08, following  # measured 0.04
+
+
 def test_the_perceived_model_weighs_the_nominal_mass_when_the_robot_is_told_it(tmp_path):
     """Verification's model weighs what the robot is told the object weighs (a herring tin's 0.33 kg,
     800 kg/m^3 over its hull); told nothing, the cloud's hull volume times the nominal density."""
