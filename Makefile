@@ -2,7 +2,7 @@
 VENV ?= .venv
 BIN := $(VENV)/bin
 
-.PHONY: setup demo test lint format models objects bench-fk bench-batch docker-check clean
+.PHONY: setup demo test lint format lock models objects bench-fk bench-batch docker-check clean
 
 setup:
 	@VENV=$(VENV) bash scripts/setup.sh
@@ -24,6 +24,13 @@ lint: setup
 format: setup
 	$(BIN)/ruff format .
 	$(BIN)/ruff check --fix .
+
+# constraints.txt from the environment set up here (after an upgrade that was measured: the README's
+# figures go with the versions they were measured with).
+lock: setup
+	@{ head -n 2 constraints.txt; $(BIN)/python -m pip freeze --exclude-editable; } > constraints.txt.new
+	@mv constraints.txt.new constraints.txt
+	@echo "constraints.txt: $$(grep -c '==' constraints.txt) pins"
 
 # Regenerate sdf/ from the parameter files in models/.
 models: setup

@@ -3,6 +3,7 @@
 # environment with Python >= 3.12, and the package installed editable with its dev tools.
 #   VENV=DIR     where the virtual environment goes (default .venv)
 #   EXTRAS=LIST  pip extras to install (default dev)
+#   CONSTRAINTS=FILE  pip constraints (default constraints.txt, the measured versions; empty: none)
 #   OPTIONAL_APT="PKG ..."  system packages installed when root, else only reported (make test: chromium,
 #                which the browser test uses to screenshot Meshcat pages)
 set -euo pipefail
@@ -85,12 +86,21 @@ if [ ! -x "$VENV/bin/python" ]; then
 fi
 
 # --- the package ---------------------------------------------------------------------------------
-# Reinstall only when pyproject.toml changed since the last install.
+# Within the versions in constraints.txt (the ones the README's figures were measured with: the same
+# planning code lifted 46/63 or 40/63 of experiment 1's novel trials on two days' resolutions of the
+# unpinned dependencies); CONSTRAINTS= resolves afresh, CONSTRAINTS=FILE uses another list.
+CONSTRAINTS="${CONSTRAINTS-constraints.txt}"
+pins=()
+if [ -n "$CONSTRAINTS" ]; then
+  [ -f "$CONSTRAINTS" ] || { echo "setup: no constraints file $CONSTRAINTS (CONSTRAINTS= for none)" >&2; exit 1; }
+  pins=(-c "$CONSTRAINTS")
+fi
+# Reinstall only when pyproject.toml or the constraints changed since the last install.
 stamp="$VENV/.grasp-transfer-installed"
-want="$(sha256sum pyproject.toml | cut -d' ' -f1) $EXTRAS"
+want="$(sha256sum pyproject.toml | cut -d' ' -f1) $([ -n "$CONSTRAINTS" ] && sha256sum "$CONSTRAINTS" | cut -d' ' -f1) $EXTRAS"
 if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
-  echo "setup: installing grasp-transfer[$EXTRAS] into $VENV"
+  echo "setup: installing grasp-transfer[$EXTRAS] into $VENV${CONSTRAINTS:+ (versions from $CONSTRAINTS)}"
   "$VENV/bin/python" -m pip install -q --upgrade pip
-  "$VENV/bin/python" -m pip install -q -e ".[$EXTRAS]"
+  "$VENV/bin/python" -m pip install -q "${pins[@]}" -e ".[$EXTRAS]"
   echo "$want" > "$stamp"
 fi
