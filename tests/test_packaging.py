@@ -70,3 +70,29 @@ def test_docker_installs_through_the_makefiles_script():
 def test_ci_calls_the_readme_test_command():
     assert "make test" in (ROOT / ".ci" / "run").read_text()
     assert "make test" in (ROOT / "README.md").read_text()
+
+
+def test_constraints_pin_every_dependency_within_its_declared_range():
+    """constraints.txt (the versions the README's figures were measured with) pins each dependency
+    pyproject.toml declares, runtime and extras, at a version that the declaration allows: a bound
+    raised in pyproject.toml without a new lock fails here, not in a user's pip."""
+    import tomllib
+
+    from packaging.requirements import Requirement
+    from packaging.utils import canonicalize_name
+
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    declared = list(project["dependencies"]) + [r for extra in project["optional-dependencies"].values() for r in extra]
+    pins = {}
+    for line in (ROOT / "constraints.txt").read_text().splitlines():
+        if line.strip() and not line.startswith("#"):
+            name, version = line.split("==")
+            pins[canonicalize_name(name)] = version.strip()
+    assert len(pins) > 50
+    for text in declared:
+        req = Requirement(text)
+        if canonicalize_name(req.name) == "grasp-transfer":
+            continue  # the package's own extras (dev includes batch)
+        name = canonicalize_name(req.name)
+        assert name in pins, f"{req.name} is not pinned in constraints.txt (make lock)"
+        assert req.specifier.contains(pins[name], prereleases=True), (req.name, str(req.specifier), pins[name])
