@@ -138,11 +138,12 @@ class Trial:
     object_friction: float = 0.0
     mass_scale: float = 1.0
     # The executed grasp: the fraction of the demonstrated opening the hand arrived with; the normal
-    # force (N) of each finger on the object after the squeeze; the object's motion during the
-    # closing (mm, degrees), before the squeeze and during it (mm); the disturbance pushes survived
-    # (of 6).
+    # force (N) of each finger on the object after the squeeze, and on the hand's other fingers; the
+    # object's motion during the closing (mm, degrees), before the squeeze and during it (mm); the
+    # disturbance pushes survived (of 6).
     opening: float | None = None
     finger_forces_n: dict = dataclasses.field(default_factory=dict)
+    finger_self_forces_n: dict = dataclasses.field(default_factory=dict)
     closing_motion_mm: float = 0.0
     closing_motion_deg: float = 0.0
     pushed_mm: float = 0.0
@@ -439,6 +440,7 @@ def run_trial_detailed(
         html=r.html,
         opening=refined.opening,
         finger_forces_n=r.finger_forces_n,
+        finger_self_forces_n=r.finger_self_forces_n,
         closing_motion_mm=round(1000 * r.closing_motion_m, 2),
         closing_motion_deg=round(r.closing_motion_deg, 2),
         pushed_mm=round(1000 * r.pushed_m, 2),

@@ -47,6 +47,9 @@ class LiftResult:
     failure_mode: str | None = None
     # Normal force (N) each finger presses the object with at the end of the squeeze, by finger name.
     finger_forces_n: dict = dataclasses.field(default_factory=dict)
+    # Normal force (N) each finger presses the hand's other fingers with then (a thumb that slid off
+    # the object onto a finger), by finger name.
+    finger_self_forces_n: dict = dataclasses.field(default_factory=dict)
     # The object's motion during the closing stage: translation (m) and rotation (deg).
     closing_motion_m: float = 0.0
     closing_motion_deg: float = 0.0
@@ -88,6 +91,27 @@ def finger_normal_forces(plant, plant_context, hand, object_body, count: bool = 
             continue
         normal = abs(float(np.dot(info.contact_force(), info.point_pair().nhat_BA_W)))
         out[finger] += 1.0 if count else normal
+    return out
+
+
+def finger_self_forces(plant, plant_context, hand, hand_model) -> dict[str, float]:
+    """Returns {finger name: summed normal force (N) of its links' contacts with the links of the
+    hand's other fingers}, every finger of the description (a contact counts for both fingers);
+    hand_model: the hand's model instance in the plant."""
+    results = plant.get_contact_results_output_port().Eval(plant_context)
+    link_finger = {link: f.name for f in hand.fingers for link in f.links}
+    out = {f.name: 0.0 for f in hand.fingers}
+    for i in range(results.num_point_pair_contacts()):
+        info = results.point_pair_contact_info(i)
+        A, B = plant.get_body(info.bodyA_index()), plant.get_body(info.bodyB_index())
+        if A.model_instance() != hand_model or B.model_instance() != hand_model:
+            continue
+        fa, fb = link_finger.get(A.name()), link_finger.get(B.name())
+        if fa is None or fb is None or fa == fb:
+            continue
+        normal = abs(float(np.dot(info.contact_force(), info.point_pair().nhat_BA_W)))
+        out[fa] += normal
+        out[fb] += normal
     return out
 
 
@@ -229,7 +253,7 @@ def execute_plan(
     sample_times = np.unique(
         np.r_[np.arange(0.25, t_disturb + 1e-9, 0.25), np.arange(t_close, t_closed + 1e-9, closing_dt), marks].round(6)
     )
-    lifted_z = lift = forces = None
+    lifted_z = lift = forces = self_forces = None
     disturbance_error = None
     fingers, stopped = [], []
     off_table = False
@@ -273,6 +297,7 @@ def execute_plan(
             stopped = closer.stopped_fingers(closer.GetMyContextFromRoot(context)) or [""]
         if t >= t_closed - 1e-6 and forces is None:
             forces = finger_normal_forces(plant, plant_context, hand, body)
+            self_forces = finger_self_forces(plant, plant_context, hand, station.hand_model)
         if t >= plan.t_lifted - 1e-6 and lifted_z is None:
             lifted_z = z
         if t >= t_end - 1e-6 and lift is None:
@@ -285,6 +310,7 @@ def execute_plan(
     wall = time.perf_counter() - t0
     stopped = [f for f in stopped if f]
     forces = forces or {f.name: 0.0 for f in hand.fingers}
+    self_forces = self_forces or {f.name: 0.0 for f in hand.fingers}
     html = None
     if visualizer is not None:
         if record:
@@ -318,6 +344,7 @@ def execute_plan(
         html=html,
         failure_mode=mode,
         finger_forces_n={k: round(v, 3) for k, v in forces.items()},
+        finger_self_forces_n={k: round(v, 3) for k, v in self_forces.items()},
         closing_motion_m=moved_m,
         closing_motion_deg=moved_deg,
         pushed_m=pushed,

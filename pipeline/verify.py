@@ -66,6 +66,13 @@ class VerifyConfig:
     lift_m: float | None = None
     lift_s: float = 0.6
     hold_s: float = 0.3
+    # A grasp holds on the perceived object only if no finger presses the hand's other fingers
+    # harder, after the squeeze, than it presses the object and than the judge's grip force: such a
+    # finger slid off the perceived surface, and its grip rests on a margin that the true object
+    # need not give (measured: a mug-rim grasp of tea cup 2 held on the perceived model with the
+    # thumb 9 N on the middle finger and 2.7 N on the model, and was squeezed out of the true cup).
+    # False: the lift alone decides.
+    self_contact: bool = True
 
 
 def _hull(points: np.ndarray):
@@ -202,6 +209,13 @@ def perceived_object(
     return str(path)
 
 
+def slid_off(result, grip_force_n: float) -> bool:
+    """Whether, after the squeeze, a finger pressed the hand's other fingers harder than it pressed
+    the object and than grip_force_n (N): a pipeline.simulate.LiftResult's per-finger forces."""
+    on_object = result.finger_forces_n
+    return any(f > max(grip_force_n, on_object.get(name, 0.0)) for name, f in result.finger_self_forces_n.items())
+
+
 class Verifier:
     """The perceived object as a simulation model, and the judge's rule applied to a plan on it."""
 
@@ -224,6 +238,7 @@ class Verifier:
             self.lift = (cfg.lift_m / scenario.motion.lift_m, cfg.lift_s)
         self.physics = [Physics(object_friction=mu, mass_scale=m) for mu, m in cfg.physics]
         self.hold_s = cfg.hold_s
+        self.self_contact = cfg.self_contact
 
     def score(self, plan) -> float:
         """How far the JointPlan gets with the perceived object, in [0, len(physics)]: the physics it
@@ -241,7 +256,7 @@ class Verifier:
                 r = execute_plan(self.scenario, self.sdf, np.eye(4), short, record=False, physics=physics).result
             except RuntimeError:
                 return held
-            if not r.success:
+            if not r.success or (self.self_contact and slid_off(r, self.scenario.evaluation.grip_force_n)):
                 # Below 1: a partial lift never counts as holding in this physics.
                 return held + 0.99 * float(np.clip(r.lift_m / height, 0.0, 1.0))
             held += 1.0

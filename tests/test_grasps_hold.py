@@ -510,3 +510,20 @@ def test_the_plan_keeps_every_joint_within_its_velocity_limits_and_closes_before
     whole = from_pregrasp(plan, 0.3)
     assert whole.t_lifted - whole.t_closed == pytest.approx(plan.t_lifted - plan.t_closed)
     assert np.allclose(whole.knots[-1][1], lift) and whole.knots[-1][0] == pytest.approx(whole.t_lifted + 0.3)
+
+
+def test_a_finger_that_presses_the_hand_harder_than_the_object_has_slid_off():
+    """Verification's rule for a grasp that lifts on the perceived model: it holds only if no finger
+    presses the other fingers harder than the object (and than the judge's grip force)."""
+    from pipeline.simulate import LiftResult
+    from pipeline.verify import slid_off
+
+    def result(on_object, on_hand):
+        return LiftResult(0.25, [], True, 0.0, 0.0, finger_forces_n=on_object, finger_self_forces_n=on_hand)
+
+    # The mug rim on tea cup 2, as measured on its perceived model: the thumb 9 N on the middle finger.
+    assert slid_off(result({"thumb": 2.7, "index": 2.6}, {"thumb": 9.1, "middle": 9.1}), 1.0)
+    # Fingers that brush each other while they press the object are a grip.
+    assert not slid_off(result({"thumb": 12.0, "index": 6.0}, {"thumb": 0.8, "index": 0.8}), 1.0)
+    assert not slid_off(result({"thumb": 12.0, "index": 6.0}, {"thumb": 5.0, "index": 5.0}), 1.0)
+    assert not slid_off(result({"thumb": 12.0}, {}), 1.0)

@@ -28,6 +28,8 @@ def test_scripted_grasp_squeezes_after_contact_stops_the_fingers():
     assert {"thumb", "index"} <= set(r.stopped_fingers)
     pressing = [f for f, n in r.finger_forces_n.items() if n >= 1.0]
     assert len(pressing) >= 2 and r.finger_forces_n["thumb"] > 3.0, r.finger_forces_n
+    # The fingers press the cylinder, not each other.
+    assert all(n < 1.0 for n in r.finger_self_forces_n.values()), r.finger_self_forces_n
     # Closing did not push the cylinder: the fingers stop where they touch.
     assert r.closing_motion_m < 0.005, r.closing_motion_m
     # The squeeze settles it in the hand (6 mm measured) and does not press it out: the thumb and
@@ -45,6 +47,9 @@ def test_hand_above_the_cylinder_closes_on_nothing():
     assert abs(r.lift_m) < 0.02 and not r.success
     assert r.failure_mode == "closed on nothing", r.failure_mode
     assert all(n < 1.0 for n in r.finger_forces_n.values()), r.finger_forces_n
+    # Closed on air, the thumb ends pressing the fingers it opposes (its grip goes into the hand).
+    assert r.finger_self_forces_n["thumb"] > 5.0, r.finger_self_forces_n
+    assert r.finger_self_forces_n["index"] + r.finger_self_forces_n["middle"] > 5.0, r.finger_self_forces_n
 
 
 @pytest.mark.slow
