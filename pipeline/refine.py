@@ -22,6 +22,12 @@ class RefineConfig:
     # Ranked clusters tried, best first, before the search gives up ("no feasible candidate"): of each
     # demonstration, when a library's merged ranking mixes several.
     max_candidates: int = 20
+    # A candidate whose wrist centre lies more than this (m) outside the arm's reach (pipeline.scene.
+    # ArmReach: a condition no inverse kinematics can beat) is refused as "unreachable (out of the
+    # arm's reach)" before any other check, and does not count among the max_candidates tried. Why:
+    # in experiment 1's trials that found nothing feasible, 11-17 of the 20 candidates tried were
+    # unreachable, while lower-ranked ones were never tried. None: every candidate is tried.
+    reach_tolerance: float | None = 0.005
     # Clearance (m) the arm keeps from the object, the table, its hand and itself, everywhere; at the
     # grasp it is solved with arm_margin more where it can be.
     clearance: float = 0.003
@@ -254,12 +260,22 @@ def refine(
     # the first max_candidates): an infeasible type of a library gives way to the next type's
     # grasps, however many of its own rank above them.
     owners = [c[3] if len(c) > 3 else demo for c in candidates]
+    reach = workcell.reach if cfg.reach_tolerance is not None else None
+    if reach is not None and len(candidates):
+        out = reach.outside(np.stack([np.asarray(c[0], float) for c in candidates]))
+        beyond = out > cfg.reach_tolerance
+    else:
+        beyond = np.zeros(len(candidates), bool)
     within, seen = [], {}
-    for own in owners:
+    for own, far in zip(owners, beyond, strict=True):
         within.append(seen.get(id(own), 0))
-        seen[id(own)] = within[-1] + 1
+        if not far:
+            seen[id(own)] = within[-1] + 1
     for rank in range(start, len(candidates)):
         if within[rank] >= cfg.max_candidates:
+            continue
+        if beyond[rank]:
+            rejected.append((rank, "unreachable (out of the arm's reach)"))
             continue
         candidate = candidates[rank]
         X_WH, q = candidate[0], candidate[1]

@@ -70,11 +70,8 @@ def test_object_out_of_reach_is_a_named_failure(rim):
     far = dataclasses.replace(demo, object=dataclasses.replace(demo.object, xy=[2.0, 0.0]))
     t = run_trial(scenario, learned, far, "tea_cup_1", seed=0)
     assert not t.success and t.failure_mode == "unreachable", (t.failure_mode, t.rejections)
-    # The free hand's collisions are checked before the arm's reach (pipeline.refine), so a candidate
-    # whose hand would meet the object on the way is rejected for that; every other is beyond the arm.
-    others = {r: n for r, n in t.rejections.items() if r != "unreachable"}
-    assert t.sim_s == 0.0 and t.rejections.get("unreachable", 0) > sum(others.values()), t.rejections
-    assert all(r.startswith("collision (hand-") for r in others), others
+    # Every candidate's wrist is beyond the arm's reach, which is checked first (pipeline.refine).
+    assert t.sim_s == 0.0 and set(t.rejections) == {"unreachable (out of the arm's reach)"}, t.rejections
 
 
 def test_the_planner_plans_again_when_nothing_verifies(rim):

@@ -216,12 +216,42 @@ def test_each_type_of_the_library_gets_the_refinements_whole_budget():
     scenario.refine.max_candidates = 3
     kin, _ = hand_setup("dlr_hit_2")
     rim, top = load_demonstration("rim-water_glass"), load_demonstration("top-mug_1")
-    X_far = pose_matrix(top.point("h_g").X_WH).copy()
-    X_far[:3, 3] += [3.0, 0.0, 0.0]
-    far = (X_far, top.joints("h_g", kin.hand), 1.0, top)
-    candidates = [far] * 5 + [(pose_matrix(rim.point("h_g").X_WH), rim.joints("h_g", kin.hand), 1.0, rim)]
+    # The top grasp sunk 10 cm into the table: within the arm's reach, infeasible.
+    X_low = pose_matrix(top.point("h_g").X_WH).copy()
+    X_low[:3, 3] += [0.0, 0.0, -0.10]
+    low = (X_low, top.joints("h_g", kin.hand), 1.0, top)
+    candidates = [low] * 5 + [(pose_matrix(rim.point("h_g").X_WH), rim.joints("h_g", kin.hand), 1.0, rim)]
     model = load_object("water_glass")
     workcell = Workcell(scenario, str(model.sdf_path), place_frames(rim, model)[1])
     refined = refine(workcell, candidates, top, kin, scenario.refine, scenario.motion, np.random.default_rng(0))
     # Three of the top grasps tried (its budget), the other two skipped, then the rim grasp.
     assert [k for k, _ in refined.rejected] == [0, 1, 2] and refined.cluster == 5
+    assert all(r.startswith("collision") for _, r in refined.rejected), refined.rejected
+
+
+def test_candidates_beyond_the_arm_s_reach_are_refused_first_and_do_not_use_up_the_budget():
+    """A wrist the arm cannot put where it must (3 m off) is refused before any other check, and
+    such candidates, however many, leave the refinement's budget to the ones it can reach."""
+    from pipeline.demonstration import load_demonstration, place_frames
+    from pipeline.plan import hand_setup
+    from pipeline.poses import pose_matrix
+    from pipeline.refine import refine
+    from pipeline.workcell import Workcell
+
+    scenario = load_scenario()
+    scenario.refine.max_candidates = 3
+    kin, _ = hand_setup("dlr_hit_2")
+    rim = load_demonstration("rim-water_glass")
+    X_far = pose_matrix(rim.point("h_g").X_WH).copy()
+    X_far[:3, 3] += [3.0, 0.0, 0.0]
+    far = (X_far, rim.joints("h_g", kin.hand), 1.0)
+    candidates = [far] * 5 + [(pose_matrix(rim.point("h_g").X_WH), rim.joints("h_g", kin.hand), 1.0)]
+    model = load_object("water_glass")
+    workcell = Workcell(scenario, str(model.sdf_path), place_frames(rim, model)[1])
+    assert workcell.reach.outside(X_far[None])[0] > 2.0
+    refined = refine(workcell, candidates, rim, kin, scenario.refine, scenario.motion, np.random.default_rng(0))
+    assert refined.rejected == [(k, "unreachable (out of the arm's reach)") for k in range(5)]
+    assert refined.cluster == 5 and refined.plan is not None
+    scenario.refine.reach_tolerance = None  # every candidate tried: the budget runs out on the far ones
+    refined = refine(workcell, candidates, rim, kin, scenario.refine, scenario.motion, np.random.default_rng(0))
+    assert refined.cluster is None and [r for _, r in refined.rejected] == ["unreachable"] * 3
