@@ -319,9 +319,10 @@ def cmd_record(args) -> int:
         return 1
     save_demonstration(recorded, out)
     moved_m, moved_deg = recorded.object_motion
+    travel = ", ".join(f"{f} {r:.2f}" for f, r in recorded.closing_travel(load_hand(recorded.hand)).items())
     print(
         f"recorded {recorded.name}: the object moved {1000 * moved_m:.1f} mm and {moved_deg:.1f} degrees while the "
-        f"fingers closed on it ({', '.join(recorded.grip_fingers)}); executed, the object ends {check.lift_m:.3f} m "
+        f"fingers closed on it ({travel} rad from the pre-shape); executed, the object ends {check.lift_m:.3f} m "
         f"up; wrote {out}"
     )
     return 0

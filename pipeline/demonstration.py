@@ -117,6 +117,14 @@ class Demonstration:
             raise UserError(f"demonstration {self.name}: approach point {label} lacks joints {', '.join(missing)}")
         return np.array([values[n] for n in hand.actuated_joints])
 
+    def closing_travel(self, hand) -> dict[str, float]:
+        """Returns {grip finger: radians}: how far each grip finger closed from the pre-shape h_t to
+        contact h_g (the largest change of its flexion joints). The hand configuration model spans
+        that closing (and as far past each end), so a finger that closed only a few of its bandwidths
+        (HandModelConfig.sigma_h) can hardly open or close in a transfer."""
+        dq = self.joints("h_g", hand) - self.joints("h_t", hand)
+        return {f: float(np.max(np.abs(dq[hand.finger_joints(f)]), initial=0.0)) for f in self.grip_fingers}
+
 
 def demo_dir(hand_id: str) -> Path:
     return models_dir() / "demonstrations" / hand_id

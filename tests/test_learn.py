@@ -84,6 +84,31 @@ def test_saved_model_round_trip_is_exact(learned, tmp_path, rng):
     assert meta["demo"] == "power-dumpling_box" and "drake" in meta["versions"]
 
 
+def test_a_pre_shape_recorded_open_lets_the_hand_model_open_the_finger():
+    """The hand configuration model spans the recorded closing: the tablet tube's pinch, recorded with
+    the thumb open, scores its thumb 0.2 rad more open within a few units of the peak; the same grasp
+    with the thumb pre-curled to 13 mrad from contact (as it was once recorded) scores it tens of
+    units lower, so that a transfer cannot open the thumb for a wider object."""
+    from pipeline.hand import load_hand
+    from pipeline.hand_model import HandConfigurationModel
+
+    hand = load_hand("dlr_hit_2")
+    demo = load_demonstration("pinch_support-tablet_tube", "dlr_hit_2")
+    travel = demo.closing_travel(hand)
+    assert set(travel) == {"thumb", "index", "middle"} and travel["thumb"] > 0.3
+    h_t, h_g = demo.joints("h_t", hand), demo.joints("h_g", hand)
+    thumb = hand.finger_joints("thumb")
+    curled = h_g.copy()
+    curled[thumb] -= 0.013
+    wider = h_g.copy()
+    wider[thumb] -= 0.2
+    open_model = HandConfigurationModel().fit(h_t, h_g)
+    curled_model = HandConfigurationModel().fit(curled, h_g)
+    peak = open_model.score_samples(h_g[None])[0]
+    assert peak - open_model.score_samples(wider[None])[0] < 5.0
+    assert peak - curled_model.score_samples(wider[None])[0] > 30.0
+
+
 def test_demo_lookup_by_type_and_name():
     assert load_demonstration("power").name == "power-dumpling_box"
     assert "power-dumpling_box" in available_demos("dlr_hit_2")
