@@ -40,6 +40,7 @@ from pipeline.plan import object_pose, plan, to_json
 from pipeline.progress import ProgressBar, bar
 from pipeline.random_objects import write_random_objects
 from pipeline.scenario import load_scenario
+from pipeline.scene import scenario_arm_id
 from pipeline.scripted import run_scripted_grasp
 from pipeline.sensing import load_cloud, perceive
 from pipeline.visualise import InteractiveRecorder, inspect, serve_inspection
@@ -460,7 +461,7 @@ def cmd_scripted(args) -> int:
         # Look at the grasp from the front-left, above the table.
         meshcat.SetCameraPose(np.array([0.55, -0.55, 0.45]), np.array([0.1, 0.0, 0.15]))
     if not args.quiet:
-        arm = scenario.arm or load_hand(scenario.hand).arm
+        arm = scenario_arm_id(scenario, load_hand(scenario.hand))
         print(f"scripted grasp: hand {scenario.hand} on arm {arm}, closing on a cylinder and lifting")
     r = run_scripted_grasp(scenario, meshcat=meshcat)
     summary = {

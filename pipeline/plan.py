@@ -19,7 +19,7 @@ from pipeline.kinematics import hand_geometry
 from pipeline.optimise import LinkProbes, OptimiseConfig, Problem, arrival_openings, cluster, optimise
 from pipeline.placement import place_on_table
 from pipeline.query_density import QueryConfig, build_query_densities
-from pipeline.scene import arm_reach
+from pipeline.scene import arm_reach, scenario_arm_id
 from pipeline.verify import VerifyConfig
 
 
@@ -113,7 +113,7 @@ def arm_reach_of(scenario):
     hand names no arm or the optimiser leaves the reach out (reach_weight 0: no plant to read)."""
     if scenario.planning.optimise.reach_weight <= 0:
         return None
-    arm = scenario.arm or load_hand(scenario.hand).arm
+    arm = scenario_arm_id(scenario, load_hand(scenario.hand))
     return arm_reach(scenario.hand, arm) if arm else None
 
 

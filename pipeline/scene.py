@@ -94,9 +94,15 @@ def _robot_directives(hand: HandDescription, arm: ArmDescription) -> list:
     ]
 
 
+def scenario_arm_id(scenario, hand: HandDescription) -> str:
+    """The id of the scenario's arm, or (when the scenario names none) of the one the hand description
+    names; "" when neither names one."""
+    return scenario.arm or hand.arm
+
+
 def scenario_arm(scenario, hand: HandDescription) -> ArmDescription:
     """The scenario's arm, or (when the scenario names none) the one the hand description names."""
-    arm_id = scenario.arm or hand.arm
+    arm_id = scenario_arm_id(scenario, hand)
     if not arm_id:
         raise UserError(f"hand {hand.id} names no arm and the scenario names none (set `arm:` in either)")
     return load_arm(arm_id)

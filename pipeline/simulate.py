@@ -74,23 +74,26 @@ def fingers_touching(plant, plant_context, hand, object_body) -> list[str]:
     return [f for f, n in finger_normal_forces(plant, plant_context, hand, object_body, count=True).items() if n > 0]
 
 
+def _point_pair_normals(plant, plant_context):
+    """Yields (body A, body B, normal force (N)) of every point-pair contact in the plant's contact results."""
+    results = plant.get_contact_results_output_port().Eval(plant_context)
+    for i in range(results.num_point_pair_contacts()):
+        info = results.point_pair_contact_info(i)
+        normal = abs(float(np.dot(info.contact_force(), info.point_pair().nhat_BA_W)))
+        yield plant.get_body(info.bodyA_index()), plant.get_body(info.bodyB_index()), normal
+
+
 def finger_normal_forces(plant, plant_context, hand, object_body, count: bool = False) -> dict[str, float]:
     """Returns {finger name: summed normal force (N) of its links' contacts with object_body}, every
     finger of the description (0 when it does not touch); count: the number of contacts instead."""
-    results = plant.get_contact_results_output_port().Eval(plant_context)
     link_finger = {link: f.name for f in hand.fingers for link in f.links}
     out = {f.name: 0.0 for f in hand.fingers}
-    for i in range(results.num_point_pair_contacts()):
-        info = results.point_pair_contact_info(i)
-        a, b = info.bodyA_index(), info.bodyB_index()
-        if object_body.index() not in (a, b):
+    for A, B, normal in _point_pair_normals(plant, plant_context):
+        if object_body.index() not in (A.index(), B.index()):
             continue
-        other = plant.get_body(b if a == object_body.index() else a).name()
-        finger = link_finger.get(other)
-        if finger is None:
-            continue
-        normal = abs(float(np.dot(info.contact_force(), info.point_pair().nhat_BA_W)))
-        out[finger] += 1.0 if count else normal
+        finger = link_finger.get((B if A.index() == object_body.index() else A).name())
+        if finger is not None:
+            out[finger] += 1.0 if count else normal
     return out
 
 
@@ -98,20 +101,15 @@ def finger_self_forces(plant, plant_context, hand, hand_model) -> dict[str, floa
     """Returns {finger name: summed normal force (N) of its links' contacts with the links of the
     hand's other fingers}, every finger of the description (a contact counts for both fingers);
     hand_model: the hand's model instance in the plant."""
-    results = plant.get_contact_results_output_port().Eval(plant_context)
     link_finger = {link: f.name for f in hand.fingers for link in f.links}
     out = {f.name: 0.0 for f in hand.fingers}
-    for i in range(results.num_point_pair_contacts()):
-        info = results.point_pair_contact_info(i)
-        A, B = plant.get_body(info.bodyA_index()), plant.get_body(info.bodyB_index())
+    for A, B, normal in _point_pair_normals(plant, plant_context):
         if A.model_instance() != hand_model or B.model_instance() != hand_model:
             continue
         fa, fb = link_finger.get(A.name()), link_finger.get(B.name())
-        if fa is None or fb is None or fa == fb:
-            continue
-        normal = abs(float(np.dot(info.contact_force(), info.point_pair().nhat_BA_W)))
-        out[fa] += normal
-        out[fb] += normal
+        if fa is not None and fb is not None and fa != fb:
+            out[fa] += normal
+            out[fb] += normal
     return out
 
 

@@ -16,7 +16,7 @@ from pydrake.systems.framework import DiagramBuilder
 
 from pipeline.features import voxel_downsample
 from pipeline.paths import make_parser
-from pipeline.scene import arm_reach, build_station
+from pipeline.scene import arm_reach, build_station, scenario_arm_id
 from pipeline.trajectory import interpolate_poses
 
 
@@ -104,7 +104,7 @@ class Workcell:
         self.station = station
         self.plant = plant = station.plant
         # Where the arm can put its wrist at all (None for an arm whose wrist is not spherical).
-        self.reach = arm_reach(scenario.hand, scenario.arm or station.hand.arm)
+        self.reach = arm_reach(scenario.hand, scenario_arm_id(scenario, station.hand))
         # A solve with a clearance that cannot be cleared from its start stops at the refinement's
         # iteration limits (the clearance's, the optional margin's), not SNOPT's default.
         self.ik_iterations = scenario.refine.ik_iterations
