@@ -86,7 +86,7 @@ def run_benchmark(scenario, repeats: int = 3, naive_candidates: int = 10, naive_
         times["query_s"].append(time.perf_counter() - t0)
         t0 = time.perf_counter()
         # As plan() makes it (the arm's reach too, where the scenario's optimiser weighs it).
-        problem = make_problem(learned, features, query, cfg, rng, reach=arm_reach_of(scenario))
+        problem = make_problem(learned, features, query, cfg, rng, reach=arm_reach_of(scenario), cloud=(p, n))
         X, q, s, _ = optimise(problem, rng)
         times["optimise_s"].append(time.perf_counter() - t0)
         t0 = time.perf_counter()

@@ -83,7 +83,7 @@ def reference_score(learned, demo, scenario) -> float:
     p, n = demonstration_cloud(demo, scenario)
     features = compute_features(p, n, scenario.learning.features)
     query = build_query_densities(learned, features, rng, scenario.planning.query)
-    problem = make_problem(learned, features, query, scenario.planning, rng)
+    problem = make_problem(learned, features, query, scenario.planning, rng, cloud=(p, n))
     kin, _ = hand_setup(learned.hand_id)
     q_g = demo.joints("h_g", kin.hand)
     per_link = score(problem, learned.X_WH_g[None], q_g[None])[1]

@@ -84,8 +84,13 @@ class OptimiseConfig:
     penetration_tolerance: float = 0.001
     # Height of the table top in world, metres.
     table_z: float = 0.0
-    # Object points kept for the penetration check.
-    collision_points: int = 3000
+    # Points of the features that the object's signed distance (the penetration check, the predicted
+    # contacts and the verification's perceived model) is computed from, drawn at random; 0: every
+    # point of the cloud the planner saw. A cloud too sparse for a thin wall misplaces its surface:
+    # on tea cup 2 (a 3 mm wall; 15,000 points, 9,800 features) the nodes above the wall lie behind
+    # the inner wall's tangent planes, and the perceived rim stood 8.5 mm above the cup's from 3000
+    # features, 3.5 mm from all of them, 1 mm from the whole cloud (README, Measured here).
+    collision_points: int = 0
     # Penetration of the hand at the pre-grasp (the wrist moved back along the demonstrated
     # approach, the hand opened by h_t - h_g) counts this many times the grasp's, so that the
     # search prefers grasps the hand can come to (the framework checks its approach path too).

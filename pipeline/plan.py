@@ -87,18 +87,26 @@ def hand_setup(hand_id: str) -> tuple:
 
 def make_problem(
     learned, features, query: dict, config: PlanConfig, rng: np.random.Generator, surface: tuple | None = None,
-    reach=None,
+    reach=None, cloud: tuple | None = None,
 ) -> Problem:  # fmt: skip
     """Returns the optimisation problem of a learned model on an object's features (world), given its
     query densities: the hand's kinematics and probes, and the object's points for collision.
     surface: (p_WO (m, 3), n_WO (m, 3), SignedDistanceGrid) of an earlier problem on the same
     features (problem_surface), shared instead of drawn and computed again. reach: the arm's
-    (pipeline.scene.ArmReach, see arm_reach_of), None for a hand with no arm."""
+    (pipeline.scene.ArmReach, see arm_reach_of), None for a hand with no arm. cloud: (points,
+    normals) (m, 3) each, the cloud the features were computed from: with
+    config.optimise.collision_points 0 the collision points are all of it (None: the features')."""
     kin, probes = hand_setup(learned.hand_id)
     if surface is None:
-        k = min(config.optimise.collision_points, len(features))
-        sub = np.sort(rng.choice(len(features), k, replace=False))
-        p_WO, n_WO, grid = features.p[sub], features.n[sub], None
+        k = config.optimise.collision_points
+        if k > 0:
+            sub = np.sort(rng.choice(len(features), min(k, len(features)), replace=False))
+            p_WO, n_WO = features.p[sub], features.n[sub]
+        elif cloud is not None:
+            p_WO, n_WO = (np.asarray(a, float) for a in cloud)
+        else:
+            p_WO, n_WO = features.p, features.n
+        grid = None
     else:
         p_WO, n_WO, grid = surface
     X_gt = np.linalg.inv(learned.X_WH_g) @ learned.X_WH_t
@@ -141,7 +149,7 @@ def plan(
     query = build_query_densities(learned, features, rng, cfg.query, progress)
     t["query_s"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    problem = make_problem(learned, features, query, cfg, rng, surface, arm_reach_of(scenario))
+    problem = make_problem(learned, features, query, cfg, rng, surface, arm_reach_of(scenario), (points, normals))
     X, q, s, per_link = optimise(problem, rng, progress)
     # No candidate with a link below the table, closed or as open as it arrives.
     openings, clear = arrival_openings(problem, X, q)

@@ -290,3 +290,38 @@ def test_the_annealed_wrists_stay_within_the_arm_s_reach(pinch):
     off = dataclasses.replace(scenario, planning=dataclasses.replace(scenario.planning, optimise=off_cfg))
     off = plan(learned, p, n, off, np.random.default_rng(3))
     assert np.mean(reach.outside(off.X_WH) > 0) > 0.15
+
+
+@pytest.mark.parametrize("points", [0, 3000])
+def test_the_perceived_surface_of_a_thin_wall_ends_at_its_rim(points):
+    """Tea cup 2's wall is 3 mm thick. The optimiser's signed distance (and the verification's
+    perceived model built on it) from every point of the cloud the planner saw ends at the rim
+    (1.0 mm above it); from 3000 of its points the nodes above the wall lie behind the inner wall's
+    tangent planes, and the perceived rim stands 8.5 mm above the cup's."""
+    from pipeline.features import compute_features
+    from pipeline.plan import make_problem
+    from pipeline.query_density import build_query_densities
+    from pipeline.verify import perceived_parts
+
+    scenario = load_scenario(text=SMALL)
+    scenario.planning.optimise.collision_points = points
+    learned = learn(load_demonstration("rim-water_glass"), scenario)
+    cup = load_object("tea_cup_2")
+    p, n = object_cloud(cup, np.eye(4), np.random.default_rng(0), spacing=scenario.planning.cloud_spacing)
+    rim = p[:, 2].max()
+    rng = np.random.default_rng(1)
+    features = compute_features(p, n, scenario.learning.features)
+    query = build_query_densities(learned, features, rng, scenario.planning.query)
+    problem = make_problem(learned, features, query, scenario.planning, rng, cloud=(p, n))
+    grid = problem.scorer.grid
+    top = grid.inside_centres()[:, 2].max()
+    cfg = scenario.planning.verify
+    parts = perceived_parts(grid, p, False, cfg.parts, np.random.default_rng(2), n, cfg.bulge, cfg.max_parts)
+    part_top = max(part.bounds[1][2] for part in parts)
+    if points == 0:
+        assert len(problem.p_WO) == len(p)
+        assert top <= rim + 0.5 * grid.h, (top, rim)
+        assert part_top <= rim + 0.0015, (part_top, rim)
+    else:
+        # The subsample's artefact, kept in view: what the default avoids.
+        assert part_top > rim + 0.004, (part_top, rim)
