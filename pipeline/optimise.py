@@ -89,7 +89,8 @@ class OptimiseConfig:
     # point of the cloud the planner saw. A cloud too sparse for a thin wall misplaces its surface:
     # on tea cup 2 (a 3 mm wall; 15,000 points, 9,800 features) the nodes above the wall lie behind
     # the inner wall's tangent planes, and the perceived rim stood 8.5 mm above the cup's from 3000
-    # features, 3.5 mm from all of them, 1 mm from the whole cloud (README, Measured here).
+    # features, 3.5 mm from all of them, 1 mm from the whole cloud, for 0.2-0.6 s more a plan (README,
+    # Measured here).
     collision_points: int = 0
     # Penetration of the hand at the pre-grasp (the wrist moved back along the demonstrated
     # approach, the hand opened by h_t - h_g) counts this many times the grasp's, so that the
