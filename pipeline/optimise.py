@@ -19,7 +19,6 @@ import dataclasses
 
 import numpy as np
 from scipy import ndimage
-from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 
 from pipeline import _compiled
@@ -89,8 +88,9 @@ class OptimiseConfig:
     # point of the cloud the planner saw. A cloud too sparse for a thin wall misplaces its surface:
     # on tea cup 2 (a 3 mm wall; 15,000 points, 9,800 features) the nodes above the wall lie behind
     # the inner wall's tangent planes, and the perceived rim stood 8.5 mm above the cup's from 3000
-    # features, 3.5 mm from all of them, 1 mm from the whole cloud, for 0.2-0.6 s more a plan (README,
-    # Measured here).
+    # features, 3.5 mm from all of them, 1 mm from the whole cloud (README, Measured here). From the
+    # whole cloud the grid and the scorer's tables take 0.16-0.23 s a plan (0.51-0.82 s by scipy's
+    # k-d tree; _compiled.grid_nearest).
     collision_points: int = 0
     # Penetration of the hand at the pre-grasp (the wrist moved back along the demonstrated
     # approach, the hand opened by h_t - h_g) counts this many times the grasp's, so that the
@@ -220,17 +220,19 @@ class SignedDistanceGrid:
         band near the cloud (outside), -reach otherwise (the depths of a solid)."""
         lo = p_WO.min(axis=0) - reach
         dims = np.ceil((p_WO.max(axis=0) + reach - lo) / h).astype(np.int64) + 1
-        axes = [lo[k] + h * np.arange(dims[k]) for k in range(3)]
-        nodes = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
-        # Distances only within the reach (a bounded search is twice as fast).
-        dist, nearest = cKDTree(p_WO).query(nodes, workers=-1, distance_upper_bound=reach)
+        p_WO = np.ascontiguousarray(p_WO, float)
+        # Distances only within the reach.
+        dist, nearest = _compiled.grid_nearest(p_WO, lo, float(h), dims, float(reach))
         near = np.isfinite(dist)
-        k = np.where(near, nearest, 0)
-        along = np.einsum("ij,ij->i", nodes - p_WO[k], n_WO[k])
+        (idx,) = np.nonzero(near)
+        ijk = np.stack([idx // (dims[1] * dims[2]), (idx // dims[2]) % dims[1], idx % dims[2]], axis=1)
+        k = nearest[idx]
+        along = np.einsum("ij,ij->i", lo + h * ijk - p_WO[k], n_WO[k])
         # The distance to the nearest point, inside where that point's normal faces away. A point off
         # to the side of its nearest point's tangent plane (|along| well below the distance) lies
         # beyond a convex edge, such as a glass's rim seen from above: outside, whatever the sign.
-        value = np.where(along < -0.5 * dist, -dist, dist)
+        value = dist.copy()
+        value[idx] = np.where(along < -0.5 * dist[idx], -dist[idx], dist[idx])
         far = ~near.reshape(dims)
         labels, _ = ndimage.label(far)
         border = np.unique(np.concatenate([

@@ -1,6 +1,7 @@
 """The query densities' compiled steps against the plain numpy they replace: the curvature match
-and draw of a model kernel (Eq. 13-17, steps 2 and 4), the nearest object point within a radius,
-and the surface agreement of a moved contact patch."""
+and draw of a model kernel (Eq. 13-17, steps 2 and 4), the nearest object point within a radius
+(of a query, and of every node of the signed-distance grid), and the surface agreement of a moved
+contact patch."""
 
 import numpy as np
 import pytest
@@ -31,6 +32,35 @@ def test_point_grid_finds_what_a_kd_tree_finds(rng):
     np.testing.assert_allclose(dist[np.isfinite(ref_d)], ref_d[np.isfinite(ref_d)], rtol=1e-12)
     assert np.array_equal(np.isfinite(dist), np.isfinite(ref_d))
     assert 0.2 < np.isfinite(dist).mean() < 1.0  # some queries have no point within the radius
+
+
+def test_every_grid_node_finds_the_point_a_kd_tree_finds(rng):
+    # The signed-distance grid's nearest points (SignedDistanceGrid.from_cloud), each node's search
+    # bounded by the point found for the node before it: the answer must be scipy's for every node,
+    # in the hollow of a sphere, near it and beyond the reach, whatever the tree's leaf size.
+    p, _ = _sphere(rng, 3000)
+    p = np.concatenate([p, p[:50]])  # exact ties: of duplicates the first stays
+    h, reach = 0.0025, 0.0125
+    origin = p.min(axis=0) - reach
+    dims = np.ceil((p.max(axis=0) + reach - origin) / h).astype(np.int64) + 1
+    axes = [origin[k] + h * np.arange(dims[k]) for k in range(3)]
+    nodes = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
+    ref_d, ref_i = cKDTree(p).query(nodes, distance_upper_bound=reach)
+    found = np.isfinite(ref_d)
+    assert 0.2 < found.mean() < 0.9
+    for leaf in (1, 5, 16):
+        dist, index = _compiled.grid_nearest(p, origin, h, dims, reach, leaf)
+        assert np.array_equal(np.isfinite(dist), found)
+        np.testing.assert_allclose(dist[found], ref_d[found], rtol=1e-12)
+        same = index[found] == ref_i[found]
+        # Where the tree took another point, an equally near one: the duplicate's first copy.
+        other = nodes[found][~same] - p[index[found][~same]]
+        np.testing.assert_allclose(np.linalg.norm(other, axis=1), ref_d[found][~same])
+        assert np.all(index[found] < 3000) and np.all(index[~found] == len(p)) and same.mean() > 0.95
+    # A reach beyond the whole grid: every node finds a point, the farthest as the tree does.
+    dist, index = _compiled.grid_nearest(p, origin, h, dims, 1.0)
+    ref_d, ref_i = cKDTree(p).query(nodes)
+    np.testing.assert_allclose(dist, ref_d, rtol=1e-12)
 
 
 def test_curvature_draw_is_the_inverse_transform_of_the_matching_kernels(rng):
