@@ -98,9 +98,24 @@ fi
 # Reinstall only when pyproject.toml or the constraints changed since the last install.
 stamp="$VENV/.grasp-transfer-installed"
 want="$(sha256sum pyproject.toml | cut -d' ' -f1) $([ -n "$CONSTRAINTS" ] && sha256sum "$CONSTRAINTS" | cut -d' ' -f1) $EXTRAS"
+installed_now=0
 if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
   echo "setup: installing grasp-transfer[$EXTRAS] into $VENV${CONSTRAINTS:+ (versions from $CONSTRAINTS)}"
   "$VENV/bin/python" -m pip install -q --upgrade pip
   "$VENV/bin/python" -m pip install -q "${pins[@]}" -e ".[$EXTRAS]"
   echo "$want" > "$stamp"
+  installed_now=1
+fi
+
+# --- the compiled loops --------------------------------------------------------------------------
+# numba compiles the planner's loops (pipeline/_compiled.py) on their first use and caches them
+# beside the sources: the first plan takes 20-90 s longer than the next. One small plan after an
+# install compiles them, so that a user's first plan, and every `docker run --rm` of the image, does
+# not pay for it. Where it fails, it says so and the set-up goes on (the tests say what is wrong).
+if [ "$installed_now" = 1 ]; then
+  echo "setup: compiling the planner's loops (one plan on a bundled object)"
+  warm="$(mktemp -d)"
+  "$VENV/bin/grasp-transfer" plan --demo rim-water_glass --object tea_cup_1 --out "$warm/plan.json" \
+    >"$warm/log" 2>&1 || echo "setup: the compiling plan failed (set-up goes on): $(tail -n 1 "$warm/log")" >&2
+  rm -rf "$warm"
 fi
