@@ -20,7 +20,6 @@ from pathlib import Path
 
 import numpy as np
 from pydrake.common.yaml import yaml_load_typed
-from scipy.spatial.transform import Rotation
 
 from pipeline.demonstration import load_demonstration, place_frames
 from pipeline.errors import UserError
@@ -32,7 +31,7 @@ from pipeline.meshcat_server import start_meshcat
 from pipeline.objects import UserMeshConfig, load_object
 from pipeline.paths import models_dir
 from pipeline.plan import hand_setup, object_pose, plan
-from pipeline.poses import pose_matrix
+from pipeline.poses import pose_matrix, pose_offset
 from pipeline.refine import refine
 from pipeline.sensing import perceive
 from pipeline.simulate import execute_plan
@@ -219,20 +218,6 @@ def rest_poses_of(model, demo, split: str) -> list[int] | None:
     return None
 
 
-def _pose_noise(rng: np.random.Generator, mm: float, deg: float, centre: np.ndarray) -> np.ndarray:
-    """A random rigid offset (4, 4) about `centre`: a translation of mm millimetres and a turn of deg
-    degrees, each in a random direction."""
-    X = np.eye(4)
-    if deg > 0:
-        axis = rng.normal(size=3)
-        X[:3, :3] = Rotation.from_rotvec(np.radians(deg) * axis / np.linalg.norm(axis)).as_matrix()
-    X[:3, 3] = centre - X[:3, :3] @ centre
-    if mm > 0:
-        d = rng.normal(size=3)
-        X[:3, 3] += 1e-3 * mm * d / np.linalg.norm(d)
-    return X
-
-
 def _bbox_centre(model, X_WO: np.ndarray) -> np.ndarray:
     v = np.asarray(model.mesh.vertices) @ X_WO[:3, :3].T + X_WO[:3, 3]
     return 0.5 * (v.min(axis=0) + v.max(axis=0))
@@ -324,7 +309,7 @@ def run_trial_detailed(
     t0 = time.perf_counter()
     p = n = result = None
     # Where the robot perceives the object: everything before execution sees it there.
-    X_seen = _pose_noise(rng, *pose_noise, _bbox_centre(model, X_WO)) @ X_WO
+    X_seen = pose_offset(rng, *pose_noise, _bbox_centre(model, X_WO)) @ X_WO
     verify_cfg = scenario.planning.verify
 
     def plan_once():

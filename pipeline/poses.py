@@ -9,6 +9,7 @@ import dataclasses
 
 import numpy as np
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
+from scipy.spatial.transform import Rotation
 
 
 @dataclasses.dataclass
@@ -34,3 +35,18 @@ def pose_dict(X: np.ndarray) -> dict:
     (1 um, 1e-4 degree)."""
     rpy = RollPitchYaw(RotationMatrix(X[:3, :3])).vector()
     return {"xyz": [round(float(v), 6) for v in X[:3, 3]], "rpy_deg": [round(float(np.degrees(v)), 4) for v in rpy]}
+
+
+def pose_offset(rng: np.random.Generator, mm: float, deg: float, centre: np.ndarray) -> np.ndarray:
+    """A random rigid offset (4, 4), in the frame it is applied in, about the point `centre` (3,) of
+    that frame: a turn of deg degrees about a random axis through `centre`, then a translation of mm
+    millimetres in a random direction. Draws the axis (when deg > 0), then the direction (when mm > 0)."""
+    X = np.eye(4)
+    if deg > 0:
+        axis = rng.normal(size=3)
+        X[:3, :3] = Rotation.from_rotvec(np.radians(deg) * axis / np.linalg.norm(axis)).as_matrix()
+    X[:3, 3] = centre - X[:3, :3] @ centre
+    if mm > 0:
+        d = rng.normal(size=3)
+        X[:3, 3] += 1e-3 * mm * d / np.linalg.norm(d)
+    return X

@@ -9,9 +9,10 @@ handle's hole stay open, its wall as thin as it was seen); a cloud seen from two
 back is unknown, is closed by its convex hull down to the table. Its mass is the object's nominal
 mass where the robot is told it (the judge draws the true one around it), else the volume of the
 cloud's convex hull times a nominal density; it must hold at the corners of household objects'
-physics that fail grasps (slippery and heavy, grippy and light). The candidate's joint-space plan is
-executed on it from the pre-grasp (the path from home does not touch the object), and the judge's
-rule (lifted, held by enough fingers) decides.
+physics that fail grasps (slippery and heavy, grippy and light), standing offset by the robot's
+localisation error one way and then the other. The candidate's joint-space plan is executed on it
+from the pre-grasp (the path from home does not touch the object), and the judge's rule (lifted,
+held by enough fingers) decides.
 """
 
 import dataclasses
@@ -25,6 +26,7 @@ from scipy.spatial import cKDTree
 
 from pipeline.judge import Physics
 from pipeline.objects import object_sdf
+from pipeline.poses import pose_offset
 from pipeline.simulate import execute_plan
 from pipeline.trajectory import from_pregrasp
 
@@ -73,6 +75,15 @@ class VerifyConfig:
     # thumb 9 N on the middle finger and 2.7 N on the model, and was squeezed out of the true cup).
     # False: the lift alone decides.
     self_contact: bool = True
+    # The robot's localisation error, [mm, degrees] (its stated accuracy; the protocol's is 2 mm and
+    # 2 degrees): in the first physics the perceived object stands offset by that much (a turn about
+    # a random axis through its cloud's centre and a shift in a random direction, drawn once per
+    # object from the planner's stream), in the second by the inverse offset, and so on in turn, so
+    # that a grasp that holds only where the object was seen is not executed. Measured on a mug-rim
+    # grasp of tea cup 1 that held on the perceived model where it was seen and was squeezed out of
+    # the true cup 2 mm and 2 degrees away: on the perceived model at the true pose it was squeezed
+    # out too. [0, 0]: the object where it was seen.
+    pose_noise: list[float] = dataclasses.field(default_factory=lambda: [2.0, 2.0])
 
 
 def _hull(points: np.ndarray):
@@ -237,23 +248,28 @@ class Verifier:
             self.scenario = dataclasses.replace(scenario, evaluation=evaluation)
             self.lift = (cfg.lift_m / scenario.motion.lift_m, cfg.lift_s)
         self.physics = [Physics(object_friction=mu, mass_scale=m) for mu, m in cfg.physics]
+        # Where the perceived object stands in each physics (its SDF's frame is the world's): offset
+        # by the localisation error one way, then the other (an offset and its inverse).
+        centre = 0.5 * (p_WO.min(axis=0) + p_WO.max(axis=0))
+        X_off = pose_offset(rng, *cfg.pose_noise, centre)
+        self.X_WP = [X_off if k % 2 == 0 else np.linalg.inv(X_off) for k in range(len(self.physics))]
         self.hold_s = cfg.hold_s
         self.self_contact = cfg.self_contact
 
     def score(self, plan) -> float:
         """How far the JointPlan gets with the perceived object, in [0, len(physics)]: the physics it
-        holds in, in turn, plus the fraction of the success height the object reached in the first
-        one it fails in (0 when nothing solid was perceived or the simulation fails on a model made
-        from a cloud). It holds when the score is len(physics); the next physics is not simulated
-        after a failure."""
+        holds in, in turn (the object in each at its offset X_WP), plus the fraction of the success
+        height the object reached in the first one it fails in (0 when nothing solid was perceived or
+        the simulation fails on a model made from a cloud). It holds when the score is len(physics);
+        the next physics is not simulated after a failure."""
         if self.sdf is None:
             return 0.0
         short = from_pregrasp(plan, self.hold_s, lift=self.lift)
         height = self.scenario.evaluation.success_height_m
         held = 0.0
-        for physics in self.physics:
+        for physics, X_WP in zip(self.physics, self.X_WP, strict=True):
             try:
-                r = execute_plan(self.scenario, self.sdf, np.eye(4), short, record=False, physics=physics).result
+                r = execute_plan(self.scenario, self.sdf, X_WP, short, record=False, physics=physics).result
             except RuntimeError:
                 return held
             if not r.success or (self.self_contact and slid_off(r, self.scenario.evaluation.grip_force_n)):

@@ -527,3 +527,40 @@ def test_a_finger_that_presses_the_hand_harder_than_the_object_has_slid_off():
     assert not slid_off(result({"thumb": 12.0, "index": 6.0}, {"thumb": 0.8, "index": 0.8}), 1.0)
     assert not slid_off(result({"thumb": 12.0, "index": 6.0}, {"thumb": 5.0, "index": 5.0}), 1.0)
     assert not slid_off(result({"thumb": 12.0}, {}), 1.0)
+
+
+def test_the_perceived_object_stands_offset_by_the_localisation_error_one_way_then_the_other():
+    """Verification simulates the perceived object offset by the robot's stated localisation error
+    (verify.pose_noise, 2 mm and 2 degrees): in the first physics by an offset about the cloud's
+    centre, in the second by its inverse; [0, 0] leaves it where it was seen. The offset is drawn
+    from the planner's stream: the same seed, the same offsets."""
+    from pipeline.features import compute_features
+    from pipeline.objects import load_object, object_cloud
+    from pipeline.optimise import SignedDistanceGrid
+    from pipeline.plan import object_pose
+    from pipeline.verify import Verifier
+
+    scenario = load_scenario()
+    cfg = scenario.planning.verify
+    assert cfg.pose_noise == [2.0, 2.0] and len(cfg.physics) == 2
+    model = load_object("herring_tin")
+    p, n = object_cloud(model, object_pose(model, scenario.planning), np.random.default_rng(0))
+    features = compute_features(p, n, scenario.learning.features)
+    grid = SignedDistanceGrid.from_cloud(features.p, features.n, 0.015, 0.0025)
+    centre = 0.5 * (features.p.min(axis=0) + features.p.max(axis=0))
+
+    def offsets(seed, sc=scenario):
+        with Verifier(sc, grid, features.p, False, np.random.default_rng(seed), model.mass, features.n) as v:
+            assert v.sdf is not None and len(v.X_WP) == len(v.physics)
+            return v.X_WP
+
+    X_a, X_b = offsets(5)
+    p_a = X_a[:3, :3] @ centre + X_a[:3, 3]
+    assert np.linalg.norm(p_a - centre) == pytest.approx(0.002, rel=1e-9)
+    angle = np.degrees(np.arccos(np.clip((np.trace(X_a[:3, :3]) - 1) / 2, -1, 1)))
+    assert angle == pytest.approx(2.0, rel=1e-6)
+    assert np.allclose(X_a @ X_b, np.eye(4), atol=1e-12)
+    assert all(np.array_equal(x, y) for x, y in zip(offsets(5), (X_a, X_b), strict=True))
+    assert not np.allclose(offsets(6)[0], X_a)
+    still = dataclasses.replace(scenario.planning, verify=dataclasses.replace(cfg, pose_noise=[0.0, 0.0]))
+    assert all(np.array_equal(x, np.eye(4)) for x in offsets(5, dataclasses.replace(scenario, planning=still)))
