@@ -158,6 +158,10 @@ class Trial:
     # Verification (pipeline.verify): seconds, and whether the executed candidate held on the
     # perceived object (None: not verified).
     verify_s: float = 0.0
+    # The judge's simulation up to its verdict on the lift (the end of the hold), seconds: plan_s +
+    # refine_s + verify_s + sim_lift_s is the trial from plan to lift; sim_s - sim_lift_s the
+    # disturbance test after it.
+    sim_lift_s: float = 0.0
     verified: bool | None = None
     # How far the executed candidate got on the perceived object (pipeline.verify.Verifier.score:
     # the physics it held in, plus the fraction of the height in the first it failed in; None: not
@@ -421,6 +425,7 @@ def run_trial_detailed(
         failure_mode=r.failure_mode,
         lift_m=r.lift_m,
         sim_s=r.wall_s,
+        sim_lift_s=r.lift_wall_s,
         fingers=r.fingers_in_contact,
         html=r.html,
         opening=refined.opening,
@@ -600,4 +605,12 @@ def tables(trials: list[Trial]) -> str:
             f"Median time per {m} trial, over the trials that ran the stage: plan {med['plan_s']}, "
             f"refine {med['refine_s']}, verify {med['verify_s']}, simulate {med['sim_s']}"
         )
+        executed = [t for t in ts if t.sim_s > 0]
+        if executed:
+            to_lift = [t.plan_s + t.refine_s + t.verify_s + t.sim_lift_s for t in executed]
+            whole = [t.plan_s + t.refine_s + t.verify_s + t.sim_s for t in executed]
+            lines.append(
+                f"Median {m} trial from plan to the lift's verdict {np.median(to_lift):.1f} s, with the "
+                f"disturbance test {np.median(whole):.1f} s ({len(executed)} executed)"
+            )
     return "\n".join(lines)

@@ -72,7 +72,9 @@ class RefineConfig:
     # 8 lifts.
     ik_iterations: int = 500
     margin_iterations: int = 200
-    # Wrist poses checked along the lift (the arm carrying the closed hand must not fold into it).
+    # Wrist poses solved and checked along the lift, between the grasp and the top (the arm carrying
+    # the closed hand must not fold into it, nor change its configuration on the way: no two knots
+    # in a row more than max_knot_step apart).
     lift_samples: int = 2
     # Hand configurations checked against the table along the fingers' closing sweep, as fractions
     # of the way from the contact configuration back to the arrival opening (the fingers touch the
@@ -111,6 +113,27 @@ class Refined:
         return min(names, key=lambda r: (-counts[r], r != "unreachable", r))
 
 
+def _lift(workcell, cfg: RefineConfig, X_WH, X_lift, q_grasp, q, restarts, rng):
+    """(q_lift, None) when the arm at q_grasp can carry the hand, closed at q, from X_WH straight up
+    to X_lift (4, 4): the arm clear of everything (the hand it carries included) at the top and along
+    the way, and the wrist's intermediate poses solved near the joint-space blend with no two knots in
+    a row more than cfg.max_knot_step apart (the same branch of the arm all the way). Else (q_lift or
+    None, why): q_lift when only the continuity failed (a configuration that reaches the top)."""
+    q_lift, why = workcell.solve_arm_clear(X_lift, q, q_grasp, cfg.clearance, restarts=restarts, rng=rng, near=True)
+    if q_lift is None:
+        return None, "unreachable (lift)" if why == "unreachable" else why + " in the lift"
+    _, why = workcell.solve_approach(
+        X_WH, X_lift, q_grasp, q_lift, q, cfg.lift_samples, cfg.max_knot_step, restarts, rng
+    )  # fmt: skip
+    if why is not None:
+        return q_lift, "unreachable (no continuous lift)" if why.startswith("unreachable") else why + " in the lift"
+    for t in np.linspace(0.0, 1.0, cfg.lift_samples + 2):
+        why = workcell.arm_violation((1 - t) * q_grasp + t * q_lift, q, cfg.clearance)
+        if why is not None:
+            return None, why + " in the lift"
+    return q_lift, None
+
+
 def _motion_for(workcell, cfg: RefineConfig, motion, X_WH, q, X_pre, q_open, fingers, rng):
     """Returns (JointPlan, None) for a candidate's motion (wrist X_WH, contact configuration q, the
     hand arriving at q_open), or (None, reason)."""
@@ -147,6 +170,28 @@ def _motion_for(workcell, cfg: RefineConfig, motion, X_WH, q, X_pre, q_open, fin
             X_WH, q_open, q_grasp, cfg.clearance, cfg.arm_margin, restarts=restarts, rng=rng, near=True
         )
         q_grasp = q_grasp if q_clear is None else q_clear
+    # The lift, before anything is solved from the grasp's arm configuration: the arm carries the
+    # closed hand straight up, so its configuration at the grasp must leave it a continuous path
+    # there (a grasp solved from home can sit at a joint's limit, where the lift's solve finds
+    # another of the arm's configurations and the hand, holding the object, swings through an arc:
+    # measured, joint 1 turning 3.1 rad in the lift of a tea cup). Where it does not, the grasp is
+    # solved again near the lift's configuration, and the lift again from there.
+    X_lift = np.array(X_WH, float)
+    X_lift[2, 3] += motion.lift_m
+    q_lift, why = _lift(workcell, cfg, X_WH, X_lift, q_grasp, q, restarts, rng)
+    if why is not None and q_lift is not None:
+        q_alt = workcell.solve_ik(X_WH, q_open, q_lift, None, restarts=restarts, rng=rng, near=True)
+        if q_alt is not None and workcell.arm_violation(q_alt, q_open, cfg.clearance + cfg.arm_margin) is not None:
+            q_clear = workcell.resolve_clear(
+                X_WH, q_open, q_alt, cfg.clearance, cfg.arm_margin, restarts=restarts, rng=rng, near=True
+            )
+            q_alt = q_alt if q_clear is None else q_clear
+        if q_alt is not None:
+            q_again, why_again = _lift(workcell, cfg, X_WH, X_lift, q_alt, q, restarts, rng)
+            if why_again is None:
+                q_grasp, q_lift, why = q_alt, q_again, None
+    if why is not None:
+        return None, why
     why = workcell.violation(q_grasp, q_open, cfg.clearance, cfg.grasp_penetration, cfg.table_penetration)
     if why is not None:
         return None, why + " at the grasp"
@@ -180,16 +225,6 @@ def _motion_for(workcell, cfg: RefineConfig, motion, X_WH, q, X_pre, q_open, fin
         why = workcell.violation(q_k, q_open, cfg.clearance, cfg.approach_penetration, cfg.table_penetration)
         if why is not None:
             return None, why + " on the approach"
-    # The lift: the arm carries the closed hand up; it must not fold into it on the way.
-    X_lift = np.array(X_WH, float)
-    X_lift[2, 3] += motion.lift_m
-    q_lift, why = workcell.solve_arm_clear(X_lift, q, q_grasp, cfg.clearance, restarts=restarts, rng=rng, near=True)
-    if q_lift is None:
-        return None, "unreachable (lift)" if why == "unreachable" else why + " in the lift"
-    for t in np.linspace(0.0, 1.0, cfg.lift_samples + 2):
-        why = workcell.arm_violation((1 - t) * q_grasp + t * q_lift, q, cfg.clearance)
-        if why is not None:
-            return None, why + " in the lift"
     # Home -> pre-grasp: direct if clear, else through a via point above the pre-grasp.
     graze = (cfg.path_samples, cfg.clearance, cfg.approach_penetration, cfg.table_penetration)
     way = [home, q_pre]

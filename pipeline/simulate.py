@@ -67,6 +67,9 @@ class LiftResult:
     # The simulation's error when it failed during the pushes (the first line; None when it did not):
     # the lift's verdict stands, and the pushes from the one it failed in count as lost.
     disturbance_error: str | None = None
+    # Wall-clock seconds of the simulation up to the end of the hold, where the lift is judged (the
+    # disturbance test, when run, takes the rest of wall_s).
+    lift_wall_s: float = 0.0
 
 
 def fingers_touching(plant, plant_context, hand, object_body) -> list[str]:
@@ -251,7 +254,7 @@ def execute_plan(
     sample_times = np.unique(
         np.r_[np.arange(0.25, t_disturb + 1e-9, 0.25), np.arange(t_close, t_closed + 1e-9, closing_dt), marks].round(6)
     )
-    lifted_z = lift = forces = self_forces = None
+    lifted_z = lift = forces = self_forces = lift_wall = None
     disturbance_error = None
     fingers, stopped = [], []
     off_table = False
@@ -286,6 +289,8 @@ def execute_plan(
         for name, mark in (("close", t_close), ("squeeze", t_squeeze), ("closed", t_closed), ("end", t_end)):
             if t >= mark - 1e-6 and name not in poses:
                 poses[name] = X_now
+                if name == "end":
+                    lift_wall = time.perf_counter() - t0
         if t_close - 1e-9 <= t <= t_closed + 1e-9:
             q_now = np.array([j.get_angle(plant_context) for j in hand_joints])
             X_WH_now = plant.EvalBodyPoseInWorld(plant_context, palm).GetAsMatrix4()
@@ -306,6 +311,8 @@ def execute_plan(
         if abs(t / 0.25 - round(t / 0.25)) < 1e-6 or near(t, t_end):
             trace.append((float(t), z))
     wall = time.perf_counter() - t0
+    if lift_wall is None:
+        lift_wall = wall
     stopped = [f for f in stopped if f]
     forces = forces or {f.name: 0.0 for f in hand.fingers}
     self_forces = self_forces or {f.name: 0.0 for f in hand.fingers}
@@ -337,6 +344,7 @@ def execute_plan(
         fingers_in_contact=fingers,
         success=mode is None,
         wall_s=wall,
+        lift_wall_s=lift_wall,
         sim_s=t_disturb,
         height_trace=trace,
         html=html,
