@@ -63,6 +63,29 @@ def test_a_simulation_that_fails_in_the_pushes_keeps_the_lifts_verdict(rim, rim_
     assert r.disturbances_survived == 0 and all(d == float("inf") for d in r.disturbance_m)
 
 
+@pytest.mark.slow
+def test_the_arm_lifts_straight_up_in_the_configuration_it_grasped_in(rim):
+    """The glass's rim grasp on tea cup 1 at seed 0: solved from home, the grasp left joint 1 at its
+    limit, and the lift's solve found another of the arm's configurations (joint 1 turned 3.1 rad
+    with the cup in the hand). The lift is solved right after the grasp and kept continuous, the
+    grasp solved again where it is not: the executed lift moves no joint by more than its knots
+    allow (refine.max_knot_step per knot, two knots on the way up), and it lifts."""
+    import numpy as np
+
+    scenario, demo, learned = rim
+    sc = copy.deepcopy(scenario)
+    sc.planning.verify = dataclasses.replace(sc.planning.verify, candidates=0)
+    t, detail = run_trial_detailed(sc, learned, demo, "tea_cup_1", seed=0)
+    plan = detail["refined"].plan
+    times = [k[0] for k in plan.knots]
+    i0, i1 = times.index(plan.t_closed), times.index(plan.t_lifted)
+    jump = float(np.max(np.abs(plan.knots[i1][1] - plan.knots[i0][1])))
+    cfg = sc.refine
+    assert jump <= (cfg.lift_samples + 1) * cfg.max_knot_step, jump
+    assert plan.t_lifted - plan.t_closed == pytest.approx(sc.motion.lift_s), plan.t_lifted - plan.t_closed
+    assert t.success, (t.failure_mode, t.lift_m)
+
+
 def test_object_out_of_reach_is_a_named_failure(rim):
     """The tea cup 2 m in front of the arm's base: no exception, a failure by name, nothing simulated.
     (A trial's object stands where the demonstration's stood, so the demonstration is moved.)"""
