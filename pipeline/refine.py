@@ -113,6 +113,17 @@ class Refined:
         return min(names, key=lambda r: (-counts[r], r != "unreachable", r))
 
 
+def _with_margin(workcell, cfg: RefineConfig, X_WH, q_open, q_arm, restarts, rng):
+    """q_arm (n_arm,) at the grasp X_WH (4, 4), or, where the arm lacks cfg.arm_margin's room to spare
+    there, the arm solved again from it with that room where it can be (workcell.resolve_clear)."""
+    if workcell.arm_violation(q_arm, q_open, cfg.clearance + cfg.arm_margin) is None:
+        return q_arm
+    q_clear = workcell.resolve_clear(
+        X_WH, q_open, q_arm, cfg.clearance, cfg.arm_margin, restarts=restarts, rng=rng, near=True
+    )
+    return q_arm if q_clear is None else q_clear
+
+
 def _lift(workcell, cfg: RefineConfig, X_WH, X_lift, q_grasp, q, restarts, rng):
     """(q_lift, None) when the arm at q_grasp can carry the hand, closed at q, from X_WH straight up
     to X_lift (4, 4): the arm clear of everything (the hand it carries included) at the top and along
@@ -165,11 +176,7 @@ def _motion_for(workcell, cfg: RefineConfig, motion, X_WH, q, X_pre, q_open, fin
     # (The hand's pose is fixed there, so only an arm collision can be solved away.)
     # The arm with room to spare around the grasp, so that the approach's poses have clear
     # configurations near it.
-    if workcell.arm_violation(q_grasp, q_open, cfg.clearance + cfg.arm_margin) is not None:
-        q_clear = workcell.resolve_clear(
-            X_WH, q_open, q_grasp, cfg.clearance, cfg.arm_margin, restarts=restarts, rng=rng, near=True
-        )
-        q_grasp = q_grasp if q_clear is None else q_clear
+    q_grasp = _with_margin(workcell, cfg, X_WH, q_open, q_grasp, restarts, rng)
     # The lift, before anything is solved from the grasp's arm configuration: the arm carries the
     # closed hand straight up, so its configuration at the grasp must leave it a continuous path
     # there (a grasp solved from home can sit at a joint's limit, where the lift's solve finds
@@ -181,12 +188,8 @@ def _motion_for(workcell, cfg: RefineConfig, motion, X_WH, q, X_pre, q_open, fin
     q_lift, why = _lift(workcell, cfg, X_WH, X_lift, q_grasp, q, restarts, rng)
     if why is not None and q_lift is not None:
         q_alt = workcell.solve_ik(X_WH, q_open, q_lift, None, restarts=restarts, rng=rng, near=True)
-        if q_alt is not None and workcell.arm_violation(q_alt, q_open, cfg.clearance + cfg.arm_margin) is not None:
-            q_clear = workcell.resolve_clear(
-                X_WH, q_open, q_alt, cfg.clearance, cfg.arm_margin, restarts=restarts, rng=rng, near=True
-            )
-            q_alt = q_alt if q_clear is None else q_clear
         if q_alt is not None:
+            q_alt = _with_margin(workcell, cfg, X_WH, q_open, q_alt, restarts, rng)
             q_again, why_again = _lift(workcell, cfg, X_WH, X_lift, q_alt, q, restarts, rng)
             if why_again is None:
                 q_grasp, q_lift, why = q_alt, q_again, None
