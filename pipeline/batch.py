@@ -204,6 +204,9 @@ def run_object(scenario_yaml: str, learned, demo, object_id: str, seed: int, par
     row = {"object": object_id, "demo": _demo_name(demo), "hand": _hand_of(learned), "seed": seed, "partial": partial}
     try:
         scenario = load_scenario(text=scenario_yaml)
+        # Ray already runs a trial on each core: a verification worker beside each would only
+        # compete with them (pipeline.verify, VerifyConfig.workers).
+        scenario.planning.verify.workers = 0
         t = run_trial(
             scenario, None if library else learned, demo, object_id, seed, "transfer", partial=partial, library=library
         )

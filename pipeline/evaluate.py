@@ -35,7 +35,7 @@ from pipeline.poses import pose_matrix, pose_offset
 from pipeline.refine import refine
 from pipeline.sensing import perceive
 from pipeline.simulate import execute_plan
-from pipeline.verify import Verifier
+from pipeline.verify import Verifier, start_workers
 from pipeline.workcell import Workcell, cloud_obstacle_sdf
 
 METHODS = ("transfer", "baseline")
@@ -294,6 +294,9 @@ def run_trial_detailed(
     it), "points", "normals" (the cloud the planner saw; None for the baseline), "plan" (PlanResult,
     a library's LibraryPlan, or None), "refined" (Refined), "execution_s" (the simulated plan's
     length, 0 when nothing was executed), "physics" (the judge's draw)}."""
+    if method == "transfer":
+        # The verification's workers import Drake while this process plans (pipeline.verify).
+        start_workers(scenario.planning.verify)
     model = load_object(object_id, **scenario.user_mesh.options(), simulation=scenario.simulation)
     if split is None:
         split = "training" if demo is not None and model.id == demo.object.id else "novel"

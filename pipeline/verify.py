@@ -15,12 +15,15 @@ from the pre-grasp (the path from home does not touch the object), and the judge
 held by enough fingers) decides.
 """
 
+import atexit
 import dataclasses
+import os
 import tempfile
 from pathlib import Path
 
 import numpy as np
 import trimesh
+from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 from scipy.cluster.vq import kmeans2
 from scipy.spatial import cKDTree
 
@@ -84,6 +87,11 @@ class VerifyConfig:
     # the true cup 2 mm and 2 degrees away: on the perceived model at the true pose it was squeezed
     # out too. [0, 0]: the object where it was seen.
     pose_noise: list[float] = dataclasses.field(default_factory=lambda: [2.0, 2.0])
+    # Processes that simulate a candidate's other physics while this one simulates its first (each
+    # is independent of the others: the score is the same as in turn), up to one per physics more;
+    # the ones still running when a physics fails are abandoned. 0: every physics here, in turn
+    # (also where the machine has one core). A worker is started once per process and kept.
+    workers: int = 1
 
 
 def _hull(points: np.ndarray):
@@ -227,6 +235,173 @@ def slid_off(result, grip_force_n: float) -> bool:
     return any(f > max(grip_force_n, on_object.get(name, 0.0)) for name, f in result.finger_self_forces_n.items())
 
 
+class _AbandonedError(Exception):
+    """A worker's simulation whose verdict is no longer wanted (a physics before it failed)."""
+
+
+def _worker_main() -> None:
+    """A verification worker process (python -c "from pipeline.verify import _worker_main;
+    _worker_main()"): reads pickled jobs (id, scenario schema, its YAML, SDF, X_WP, plan, physics) on
+    standard input and writes (id, LiftResult | "error" | None) on its own pipe; an ("abandon", id)
+    read while it simulates that job ends it early, with None."""
+    import pickle
+    import select
+    import sys
+
+    jobs = sys.stdin.buffer
+    # The results go on the standard output's pipe alone: anything printed goes to standard error.
+    results = os.fdopen(os.dup(1), "wb")
+    os.dup2(2, 1)
+    scenarios, abandoned, inbox = {}, set(), []
+
+    def read_waiting() -> None:
+        # Messages that arrived while a job ran: abandonments, and the next jobs, kept in order.
+        while select.select([jobs], [], [], 0.0)[0]:
+            try:
+                message = pickle.load(jobs)
+            except EOFError:
+                return
+            if message[0] == "abandon":
+                abandoned.add(message[1])
+            else:
+                inbox.append(message)
+
+    while True:
+        if inbox:
+            job = inbox.pop(0)
+        else:
+            try:
+                job = pickle.load(jobs)
+            except EOFError:
+                return
+        if job[0] == "abandon":
+            abandoned.add(job[1])
+            continue
+        job_id, schema, scenario_yaml, sdf, X_WP, plan, physics = job
+        result = None
+        if job_id not in abandoned:
+            scenario = scenarios.get(scenario_yaml)
+            if scenario is None:
+                scenario = scenarios[scenario_yaml] = yaml_load_typed(schema=schema, data=scenario_yaml)
+
+            def still_wanted(t, plant, context, job_id=job_id):
+                read_waiting()
+                if job_id in abandoned:
+                    raise _AbandonedError
+
+            try:
+                r = execute_plan(
+                    scenario, sdf, X_WP, plan, record=False, physics=physics, on_sample=still_wanted
+                ).result
+                # What the verdict needs, not the traces.
+                result = dataclasses.replace(r, height_trace=[], html=None)
+            except _AbandonedError:
+                result = None
+            except RuntimeError:
+                result = "error"
+        abandoned.discard(job_id)
+        pickle.dump((job_id, result), results)
+        results.flush()
+
+
+class _Worker:
+    """One verification worker process, started on first use and kept for the next verifications of
+    this process (it imports Drake once, about 2 s, while the planner plans), ended at exit. A
+    subprocess of its own rather than multiprocessing's: spawning would run the user's main script
+    again in the child where it has no __main__ guard."""
+
+    def __init__(self):
+        self.process, self.next_id = None, 0
+
+    def alive(self) -> bool:
+        if self.process is None or self.process.poll() is not None:
+            import subprocess
+            import sys
+
+            self.process = subprocess.Popen(
+                [sys.executable, "-c", "from pipeline.verify import _worker_main; _worker_main()"],
+                stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=os.environ.copy(),
+            )  # fmt: skip
+        return True
+
+    def send(self, message) -> bool:
+        import pickle
+
+        try:
+            pickle.dump(message, self.process.stdin)
+            self.process.stdin.flush()
+            return True
+        except (OSError, ValueError):
+            self.stop()
+            return False
+
+    def submit(self, *job) -> int | None:
+        """Queues a job; returns its id (None when the worker could not take it)."""
+        self.alive()
+        self.next_id += 1
+        return self.next_id if self.send((self.next_id, *job)) else None
+
+    def result(self, job_id: int):
+        """The job's result (LiftResult, "error" or None); None too when the worker died."""
+        import pickle
+
+        while True:
+            try:
+                got_id, result = pickle.load(self.process.stdout)
+            except Exception:
+                self.stop()
+                return None
+            if got_id == job_id:
+                return result
+
+    def abandon(self, job_id: int) -> None:
+        if self.process is not None:
+            self.send(("abandon", job_id))
+
+    def stop(self) -> None:
+        if self.process is not None:
+            try:
+                self.process.stdin.close()
+            except OSError:
+                pass
+            try:
+                self.process.wait(timeout=5.0)
+            except Exception:
+                self.process.kill()
+            self.process = None
+
+
+_WORKERS: list[_Worker] = []
+
+
+def _workers(n: int) -> list[_Worker]:
+    while len(_WORKERS) < n:
+        _WORKERS.append(_Worker())
+    return _WORKERS[:n]
+
+
+@atexit.register
+def _stop_workers() -> None:
+    for w in _WORKERS:
+        w.stop()
+
+
+def verification_workers(config: VerifyConfig) -> int:
+    """How many worker processes a verification with `config` uses here: config.workers, at most one
+    per physics more than the first, none on a one-core machine."""
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    return max(0, min(config.workers, len(config.physics) - 1)) if cores > 1 else 0
+
+
+def start_workers(config: VerifyConfig) -> None:
+    """Starts the verification's worker processes now (they import Drake while the planner plans),
+    where `config` uses any."""
+    n = verification_workers(config)
+    if n > 0 and config.candidates > 0:
+        for w in _workers(n):
+            w.alive()
+
+
 class Verifier:
     """The perceived object as a simulation model, and the judge's rule applied to a plan on it."""
 
@@ -255,28 +430,56 @@ class Verifier:
         self.X_WP = [X_off if k % 2 == 0 else np.linalg.inv(X_off) for k in range(len(self.physics))]
         self.hold_s = cfg.hold_s
         self.self_contact = cfg.self_contact
+        self.workers = verification_workers(cfg)
+        self._yaml = yaml_dump_typed(self.scenario) if self.workers else None
 
     def score(self, plan) -> float:
         """How far the JointPlan gets with the perceived object, in [0, len(physics)]: the physics it
         holds in, in turn (the object in each at its offset X_WP), plus the fraction of the success
         height the object reached in the first one it fails in (0 when nothing solid was perceived or
-        the simulation fails on a model made from a cloud). It holds when the score is len(physics);
-        the next physics is not simulated after a failure."""
+        the simulation fails on a model made from a cloud). It holds when the score is len(physics).
+        With workers, the physics after the first are simulated in them while this process
+        simulates the first, and abandoned after a failure; the score is the same."""
         if self.sdf is None:
             return 0.0
         short = from_pregrasp(plan, self.hold_s, lift=self.lift)
         height = self.scenario.evaluation.success_height_m
-        held = 0.0
-        for physics, X_WP in zip(self.physics, self.X_WP, strict=True):
-            try:
-                r = execute_plan(self.scenario, self.sdf, X_WP, short, record=False, physics=physics).result
-            except RuntimeError:
-                return held
-            if not r.success or (self.self_contact and slid_off(r, self.scenario.evaluation.grip_force_n)):
-                # Below 1: a partial lift never counts as holding in this physics.
-                return held + 0.99 * float(np.clip(r.lift_m / height, 0.0, 1.0))
-            held += 1.0
-        return held
+        # Physics k > 0 go to worker k - 1, each job by its id.
+        pending = {}
+        for k, worker in enumerate(_workers(self.workers), start=1):
+            job_id = worker.submit(type(self.scenario), self._yaml, self.sdf, self.X_WP[k], short, self.physics[k])
+            if job_id is not None:
+                pending[k] = (worker, job_id)
+        try:
+            held = 0.0
+            for k, (physics, X_WP) in enumerate(zip(self.physics, self.X_WP, strict=True)):
+                r = self._result(pending.pop(k, None), short, physics, X_WP)
+                if r is None:
+                    return held
+                if not r.success or (self.self_contact and slid_off(r, self.scenario.evaluation.grip_force_n)):
+                    # Below 1: a partial lift never counts as holding in this physics.
+                    return held + 0.99 * float(np.clip(r.lift_m / height, 0.0, 1.0))
+                held += 1.0
+            return held
+        finally:
+            # The verdicts still running are not wanted any more.
+            for worker, job_id in pending.values():
+                worker.abandon(job_id)
+
+    def _result(self, job, plan, physics, X_WP):
+        """The LiftResult of one physics (from its worker's job, else simulated here), None when
+        the simulation failed."""
+        if job is not None:
+            worker, job_id = job
+            r = worker.result(job_id)
+            if r is not None:
+                return None if isinstance(r, str) else r
+            # The worker died (or abandoned it, which it is never asked to for a job waited on):
+            # simulated here.
+        try:
+            return execute_plan(self.scenario, self.sdf, X_WP, plan, record=False, physics=physics).result
+        except RuntimeError:
+            return None
 
     def close(self):
         self._tmp.cleanup()

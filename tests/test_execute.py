@@ -97,6 +97,35 @@ def test_object_out_of_reach_is_a_named_failure(rim):
     assert t.sim_s == 0.0 and set(t.rejections) == {"unreachable (out of the arm's reach)"}, t.rejections
 
 
+def test_a_worker_process_simulates_the_second_physics_to_the_same_score(rim_trial):
+    """With verify.workers 1 the verification's second physics runs in a worker process while this one
+    simulates the first: the score is the one simulating them in turn gives, whether the grasp holds
+    in both, fails in the worker's (a heavy object: its fraction of the lift counts) or fails in the
+    first (the worker's run is abandoned, and the worker takes the next candidate's)."""
+    import numpy as np
+
+    from pipeline.objects import load_object
+    from pipeline.verify import Verifier
+
+    _, d = rim_trial
+    scenario = load_scenario()
+    plan, model = d["refined"].plan, load_object("tea_cup_1")
+
+    def score(physics, workers):
+        cfg = dataclasses.replace(scenario.planning.verify, physics=physics, workers=workers)
+        sc = dataclasses.replace(scenario, planning=dataclasses.replace(scenario.planning, verify=cfg))
+        grid, p, n = d["plan"].grid, d["points"], d["normals"]
+        with Verifier(sc, grid, p, False, np.random.default_rng(0), model.mass, n) as v:
+            assert v.workers == workers
+            return v.score(plan)
+
+    holds, heavy_second, heavy_first = [[0.5, 1.25], [1.0, 0.8]], [[1.0, 0.8], [0.5, 200.0]], [[0.5, 200.0], [1.0, 0.8]]
+    in_turn = [score(physics, 0) for physics in (holds, heavy_second, heavy_first)]
+    beside = [score(physics, 1) for physics in (holds, heavy_second, heavy_first, holds)]
+    assert beside == [*in_turn, in_turn[0]], (in_turn, beside)
+    assert in_turn[0] == 2.0 and 1.0 <= in_turn[1] < 2.0 and in_turn[2] < 1.0, in_turn
+
+
 def test_the_planner_plans_again_when_nothing_verifies(rim):
     """Verification physics no grasp passes (the perceived cup 200 times its nominal mass): each plan
     leaves nothing verified, so the planner plans once more on the same cloud (replans 1), then
