@@ -18,6 +18,7 @@ held by enough fingers) decides.
 import atexit
 import dataclasses
 import os
+import pickle
 import tempfile
 from pathlib import Path
 
@@ -239,18 +240,41 @@ class _AbandonedError(Exception):
     """A worker's simulation whose verdict is no longer wanted (a physics before it failed)."""
 
 
+def _write_message(fd: int, message) -> None:
+    """Writes a pickled message, its length first, on a pipe's file descriptor."""
+    data = pickle.dumps(message, protocol=pickle.HIGHEST_PROTOCOL)
+    view = memoryview(len(data).to_bytes(8, "little") + data)
+    while view:
+        view = view[os.write(fd, view) :]
+
+
+def _read_message(fd: int):
+    """Reads one message _write_message wrote; EOFError at the pipe's end. Unbuffered, so that
+    select on the descriptor tells whether another is waiting."""
+
+    def exactly(n: int) -> bytes:
+        chunks = []
+        while n:
+            chunk = os.read(fd, n)
+            if not chunk:
+                raise EOFError
+            chunks.append(chunk)
+            n -= len(chunk)
+        return b"".join(chunks)
+
+    return pickle.loads(exactly(int.from_bytes(exactly(8), "little")))
+
+
 def _worker_main() -> None:
     """A verification worker process (python -c "from pipeline.verify import _worker_main;
     _worker_main()"): reads pickled jobs (id, scenario schema, its YAML, SDF, X_WP, plan, physics) on
     standard input and writes (id, LiftResult | "error" | None) on its own pipe; an ("abandon", id)
     read while it simulates that job ends it early, with None."""
-    import pickle
     import select
-    import sys
 
-    jobs = sys.stdin.buffer
+    jobs = 0
     # The results go on the standard output's pipe alone: anything printed goes to standard error.
-    results = os.fdopen(os.dup(1), "wb")
+    results = os.dup(1)
     os.dup2(2, 1)
     scenarios, abandoned, inbox = {}, set(), []
 
@@ -258,9 +282,10 @@ def _worker_main() -> None:
         # Messages that arrived while a job ran: abandonments, and the next jobs, kept in order.
         while select.select([jobs], [], [], 0.0)[0]:
             try:
-                message = pickle.load(jobs)
+                message = _read_message(jobs)
             except EOFError:
-                return
+                # The parent has gone or shut this worker down: no verdict is wanted any more.
+                os._exit(0)
             if message[0] == "abandon":
                 abandoned.add(message[1])
             else:
@@ -271,7 +296,7 @@ def _worker_main() -> None:
             job = inbox.pop(0)
         else:
             try:
-                job = pickle.load(jobs)
+                job = _read_message(jobs)
             except EOFError:
                 return
         if job[0] == "abandon":
@@ -282,7 +307,9 @@ def _worker_main() -> None:
         if job_id not in abandoned:
             scenario = scenarios.get(scenario_yaml)
             if scenario is None:
-                scenario = scenarios[scenario_yaml] = yaml_load_typed(schema=schema, data=scenario_yaml)
+                # Only the latest: a long session's scenarios would pile up.
+                scenarios = {scenario_yaml: yaml_load_typed(schema=schema, data=scenario_yaml)}
+                scenario = scenarios[scenario_yaml]
 
             def still_wanted(t, plant, context, job_id=job_id):
                 read_waiting()
@@ -300,8 +327,7 @@ def _worker_main() -> None:
             except RuntimeError:
                 result = "error"
         abandoned.discard(job_id)
-        pickle.dump((job_id, result), results)
-        results.flush()
+        _write_message(results, (job_id, result))
 
 
 class _Worker:
@@ -320,16 +346,13 @@ class _Worker:
 
             self.process = subprocess.Popen(
                 [sys.executable, "-c", "from pipeline.verify import _worker_main; _worker_main()"],
-                stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=os.environ.copy(),
+                stdin=subprocess.PIPE, stdout=subprocess.PIPE, bufsize=0,
             )  # fmt: skip
         return True
 
     def send(self, message) -> bool:
-        import pickle
-
         try:
-            pickle.dump(message, self.process.stdin)
-            self.process.stdin.flush()
+            _write_message(self.process.stdin.fileno(), message)
             return True
         except (OSError, ValueError):
             self.stop()
@@ -343,11 +366,9 @@ class _Worker:
 
     def result(self, job_id: int):
         """The job's result (LiftResult, "error" or None); None too when the worker died."""
-        import pickle
-
         while True:
             try:
-                got_id, result = pickle.load(self.process.stdout)
+                got_id, result = _read_message(self.process.stdout.fileno())
             except Exception:
                 self.stop()
                 return None
