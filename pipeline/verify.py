@@ -93,6 +93,11 @@ class VerifyConfig:
     # the ones still running when a physics fails are abandoned. 0: every physics here, in turn
     # (also where the machine has one core). A worker is started once per process and kept.
     workers: int = 1
+    # The workers take a candidate only while the machine's 1-minute load average is below its
+    # cores plus this: with every core taken (trials side by side) they would compete with them,
+    # and an abandoned run costs what it ran. Measured (experiment 1 in three processes on two
+    # cores, every trial the same): median trial 55 s with a worker beside each, 43 s without.
+    busy_load: float = 0.5
 
 
 def _hull(points: np.ndarray):
@@ -410,8 +415,20 @@ def _stop_workers() -> None:
 def verification_workers(config: VerifyConfig) -> int:
     """How many worker processes a verification with `config` uses here: config.workers, at most one
     per physics more than the first, none on a one-core machine."""
-    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
-    return max(0, min(config.workers, len(config.physics) - 1)) if cores > 1 else 0
+    return max(0, min(config.workers, len(config.physics) - 1)) if _cores() > 1 else 0
+
+
+def _cores() -> int:
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+
+
+def _cores_free(busy_load: float) -> bool:
+    """Whether the machine has a core to spare: its 1-minute load average below its cores plus
+    busy_load (True where the system does not tell)."""
+    try:
+        return os.getloadavg()[0] < _cores() + busy_load
+    except (AttributeError, OSError):
+        return True
 
 
 def start_workers(config: VerifyConfig) -> None:
@@ -452,6 +469,7 @@ class Verifier:
         self.hold_s = cfg.hold_s
         self.self_contact = cfg.self_contact
         self.workers = verification_workers(cfg)
+        self.busy_load = cfg.busy_load
         self._yaml = yaml_dump_typed(self.scenario) if self.workers else None
 
     def score(self, plan) -> float:
@@ -465,9 +483,10 @@ class Verifier:
             return 0.0
         short = from_pregrasp(plan, self.hold_s, lift=self.lift)
         height = self.scenario.evaluation.success_height_m
-        # Physics k > 0 go to worker k - 1, each job by its id.
+        # Physics k > 0 go to worker k - 1, each job by its id, while a core is free for them.
         pending = {}
-        for k, worker in enumerate(_workers(self.workers), start=1):
+        workers = _workers(self.workers) if self.workers and _cores_free(self.busy_load) else []
+        for k, worker in enumerate(workers, start=1):
             job_id = worker.submit(type(self.scenario), self._yaml, self.sdf, self.X_WP[k], short, self.physics[k])
             if job_id is not None:
                 pending[k] = (worker, job_id)

@@ -112,7 +112,8 @@ def test_a_worker_process_simulates_the_second_physics_to_the_same_score(rim_tri
     plan, model = d["refined"].plan, load_object("tea_cup_1")
 
     def score(physics, workers):
-        cfg = dataclasses.replace(scenario.planning.verify, physics=physics, workers=workers)
+        # However loaded the machine is (the test suite runs in parallel).
+        cfg = dataclasses.replace(scenario.planning.verify, physics=physics, workers=workers, busy_load=1e9)
         sc = dataclasses.replace(scenario, planning=dataclasses.replace(scenario.planning, verify=cfg))
         grid, p, n = d["plan"].grid, d["points"], d["normals"]
         with Verifier(sc, grid, p, False, np.random.default_rng(0), model.mass, n) as v:
