@@ -19,6 +19,9 @@ import atexit
 import dataclasses
 import os
 import pickle
+import select
+import subprocess
+import sys
 import tempfile
 from pathlib import Path
 
@@ -275,8 +278,6 @@ def _worker_main() -> None:
     _worker_main()"): reads pickled jobs (id, scenario schema, its YAML, SDF, X_WP, plan, physics) on
     standard input and writes (id, LiftResult | "error" | None) on its own pipe; an ("abandon", id)
     read while it simulates that job ends it early, with None."""
-    import select
-
     jobs = 0
     # The results go on the standard output's pipe alone: anything printed goes to standard error.
     results = os.dup(1)
@@ -308,6 +309,8 @@ def _worker_main() -> None:
             abandoned.add(job[1])
             continue
         job_id, schema, scenario_yaml, sdf, X_WP, plan, physics = job
+        # Ids only grow: abandonments of earlier jobs (already answered) are of no more use.
+        abandoned.difference_update([i for i in abandoned if i < job_id])
         result = None
         if job_id not in abandoned:
             scenario = scenarios.get(scenario_yaml)
@@ -344,16 +347,13 @@ class _Worker:
     def __init__(self):
         self.process, self.next_id = None, 0
 
-    def alive(self) -> bool:
+    def start(self) -> None:
+        """Starts the process unless it is running."""
         if self.process is None or self.process.poll() is not None:
-            import subprocess
-            import sys
-
             self.process = subprocess.Popen(
                 [sys.executable, "-c", "from pipeline.verify import _worker_main; _worker_main()"],
                 stdin=subprocess.PIPE, stdout=subprocess.PIPE, bufsize=0,
             )  # fmt: skip
-        return True
 
     def send(self, message) -> bool:
         try:
@@ -365,7 +365,7 @@ class _Worker:
 
     def submit(self, *job) -> int | None:
         """Queues a job; returns its id (None when the worker could not take it)."""
-        self.alive()
+        self.start()
         self.next_id += 1
         return self.next_id if self.send((self.next_id, *job)) else None
 
@@ -437,7 +437,7 @@ def start_workers(config: VerifyConfig) -> None:
     n = verification_workers(config)
     if n > 0 and config.candidates > 0:
         for w in _workers(n):
-            w.alive()
+            w.start()
 
 
 class Verifier:
