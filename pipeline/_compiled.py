@@ -126,6 +126,53 @@ def forward_batch(X_WH, angles, parent, column, A):
     return out
 
 
+@njit(parallel=True, cache=True)
+def finger_overlap(angles, parent, column, A, probe_c, probe_r, run_body, run_start, run_sphere, pair_a, pair_b):
+    """Deepest overlap (n,) m of two probe spheres on different fingers, the hand's base at the
+    origin (the overlap does not depend on the wrist) with every driven joint angles (n, F); -inf
+    where no two runs' bounding spheres meet. pair_a, pair_b (K,): the pairs of probe runs (of one
+    link each; run_sphere (R, 4): centre in the body's frame and a radius that holds the run's probes
+    whole) on different fingers; a probe of radius <= 0 counts for nothing. The spheres lie inside
+    the links: an overlap of d means the links themselves press d or more into each other."""
+    n = angles.shape[0]
+    n_bodies = parent.shape[0] + 1
+    out = np.full(n, -np.inf)
+    X_base = np.eye(4)
+    for i in prange(n):
+        X = np.empty((n_bodies, 3, 4))
+        _forward(X_base, angles[i], parent, column, A, X)
+        worst = -np.inf
+        for k in range(pair_a.shape[0]):
+            a, b = pair_a[k], pair_b[k]
+            Ra, Rb = X[run_body[a]], X[run_body[b]]
+            ca, cb = run_sphere[a], run_sphere[b]
+            d2 = 0.0
+            for r in range(3):
+                wa = Ra[r, 0] * ca[0] + Ra[r, 1] * ca[1] + Ra[r, 2] * ca[2] + Ra[r, 3]
+                wb = Rb[r, 0] * cb[0] + Rb[r, 1] * cb[1] + Rb[r, 2] * cb[2] + Rb[r, 3]
+                d2 += (wa - wb) * (wa - wb)
+            # The runs' bounding spheres hold their probes whole: apart, no pair of probes touches.
+            if d2 > (ca[3] + cb[3]) * (ca[3] + cb[3]):
+                continue
+            for u in range(run_start[a], run_start[a + 1]):
+                if probe_r[u] <= 0.0:
+                    continue
+                ux = Ra[0, 0] * probe_c[u, 0] + Ra[0, 1] * probe_c[u, 1] + Ra[0, 2] * probe_c[u, 2] + Ra[0, 3]
+                uy = Ra[1, 0] * probe_c[u, 0] + Ra[1, 1] * probe_c[u, 1] + Ra[1, 2] * probe_c[u, 2] + Ra[1, 3]
+                uz = Ra[2, 0] * probe_c[u, 0] + Ra[2, 1] * probe_c[u, 1] + Ra[2, 2] * probe_c[u, 2] + Ra[2, 3]
+                for v in range(run_start[b], run_start[b + 1]):
+                    if probe_r[v] <= 0.0:
+                        continue
+                    vx = Rb[0, 0] * probe_c[v, 0] + Rb[0, 1] * probe_c[v, 1] + Rb[0, 2] * probe_c[v, 2] + Rb[0, 3]
+                    vy = Rb[1, 0] * probe_c[v, 0] + Rb[1, 1] * probe_c[v, 1] + Rb[1, 2] * probe_c[v, 2] + Rb[1, 3]
+                    vz = Rb[2, 0] * probe_c[v, 0] + Rb[2, 1] * probe_c[v, 1] + Rb[2, 2] * probe_c[v, 2] + Rb[2, 3]
+                    d = probe_r[u] + probe_r[v] - np.sqrt((ux - vx) ** 2 + (uy - vy) ** 2 + (uz - vz) ** 2)
+                    if d > worst:
+                        worst = d
+        out[i] = worst
+    return out
+
+
 @njit(inline="always", fastmath=True, cache=True)
 def _exp_above_minus_64(x):
     """exp(x) for x in [-64, 0], to 3e-12 relative: exp(x / 128)^128, the inner by its Taylor series

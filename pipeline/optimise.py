@@ -77,6 +77,13 @@ class OptimiseConfig:
     # at 1.5 of the opening for a low pinch, touched the table halfway and stopped there, 0 N on the
     # tube). The hand at these fractions of each opening stays above the table too.
     closing_sweep: list[float] = dataclasses.field(default_factory=lambda: [0.25, 0.5, 0.75])
+    # Depth (m) two fingers may press into each other, as refine.grasp_penetration lets them: a
+    # candidate whose fingers are in each other deeper at its contact configuration (which the
+    # closing passes through) is not returned, and it arrives only as open as keeps them apart.
+    # Measured on the Allegro's power grasp of the sugar box: 260 of 892 annealed candidates, and 8
+    # of the 10 best clusters, had the thumb in the index at their arrival opening; the refinement
+    # spent its candidates on them and found none feasible. (The DLR hands' never are.)
+    finger_tolerance: float = 0.003
     # Depth (m) a probe may press into the object for free: a demonstrated grip presses its fingers in
     # by about this much (point contact), and the probes approximate the links' shapes to a
     # millimetre or so. (The table has no such tolerance.)
@@ -327,6 +334,24 @@ class CompiledScorer:
         self.run_sphere = np.array(spheres).reshape(-1, 4)
         r = np.concatenate(r)
         table_only = r == TABLE_ONLY
+        # Finger against finger: the pairs of runs on different fingers (the palm on none), with
+        # bounding spheres that hold their probes whole.
+        finger_of = {link: f.name for f in kin.hand.fingers for link in f.links}
+        run_finger = [finger_of.get(kin.hand.links[i]) for i, pc in enumerate(problem.probes.centres) if len(pc)]
+        self.self_r = np.where(table_only, -1.0, r)
+        self.self_sphere = self.run_sphere.copy()
+        for k in range(len(run_finger)):
+            lo, hi = start[k], start[k + 1]
+            reach = np.linalg.norm(self.probe_c[lo:hi] - self.run_sphere[k, :3], axis=1)
+            self.self_sphere[k, 3] = (reach + np.maximum(self.self_r[lo:hi], 0.0)).max()
+        pairs = [
+            (a, b)
+            for a in range(len(run_finger))
+            for b in range(a + 1, len(run_finger))
+            if run_finger[a] is not None and run_finger[b] is not None and run_finger[a] != run_finger[b]
+        ]
+        self.pair_a = np.array([a for a, _ in pairs], np.int64)
+        self.pair_b = np.array([b for _, b in pairs], np.int64)
         self.probe_r_table = np.where(table_only, 0.0, r)
         # A table-only probe never reaches into the object (a radius far below any distance).
         self.probe_r = np.where(table_only, -1.0, np.maximum(r - problem.config.penetration_tolerance, 0.0))
@@ -350,6 +375,17 @@ class CompiledScorer:
         # one read from a small table instead of eight from the field.
         self.block = 4
         self.b_val, self.b_dims = self.grid.block_minima(self.block)
+
+    def finger_overlap(self, angles: np.ndarray) -> np.ndarray:
+        """Returns (n,) m the deepest overlap of two fingers' probe spheres with every driven joint
+        angles (n, F) (-inf where no two fingers come near): the fingers press at least that much
+        into each other."""
+        if len(self.pair_a) == 0:
+            return np.full(len(angles), -np.inf)
+        return _compiled.finger_overlap(
+            np.ascontiguousarray(angles), self.parent, self.column, self.A, self.probe_c, self.self_r,
+            self.run_body, self.run_start, self.self_sphere, self.pair_a, self.pair_b,
+        )  # fmt: skip
 
     def signed_distance(self, p: np.ndarray) -> np.ndarray:
         """Returns the interpolated signed distance (n,) at points p (n, 3); +inf outside the grid."""
@@ -410,11 +446,13 @@ def arrival_openings(problem: Problem, X_WH: np.ndarray, q: np.ndarray) -> tuple
     approach's tolerance) at the pre-grasp and at the grasp wrist pose, and above the table all along
     its closing sweep (config.closing_sweep) at the grasp. Where no opening is clear of the object,
     the first clear of the table and `clear` False; NaN where even the contact configuration q is
-    below the table."""
+    below the table or has two fingers in each other (config.finger_tolerance), and an opening with
+    fingers in each other is never chosen."""
     cfg = problem.config
     n = len(q)
     out, clear = np.full(n, np.nan), np.zeros(n, bool)
     above = table_depth(problem, X_WH, q) <= 0.0
+    above &= problem.scorer.finger_overlap(problem.kin.full_joints(q)) <= cfg.finger_tolerance
     if problem.approach is None:
         out[above] = 0.0
         return out, above.copy()
@@ -426,7 +464,7 @@ def arrival_openings(problem: Problem, X_WH: np.ndarray, q: np.ndarray) -> tuple
             break
         idx = np.nonzero(todo)[0]
         full = problem.kin.full_joints(problem.kin.clamp(q[idx] + o * opening))
-        ok = np.ones(len(idx), bool)
+        ok = problem.scorer.finger_overlap(full) <= cfg.finger_tolerance
         swept = np.ones(len(idx), bool)
         for f in cfg.closing_sweep if o > 0.0 else ():
             mid = problem.kin.full_joints(problem.kin.clamp(q[idx] + f * o * opening))
