@@ -325,3 +325,62 @@ def test_the_perceived_surface_of_a_thin_wall_ends_at_its_rim(points):
     else:
         # The subsample's artefact, kept in view: what the default avoids.
         assert part_top > rim + 0.004, (part_top, rim)
+
+
+@pytest.fixture(scope="module")
+def allegro_power():
+    """(scenario, learned, p, n): the Allegro's power grasp learned, and the YCB sugar box's cloud
+    standing where the coke bottle stood."""
+    import dataclasses
+
+    from pipeline.plan import object_pose
+
+    scenario = dataclasses.replace(load_scenario(text=SMALL), hand="allegro")
+    demo = load_demonstration("power-coke_bottle", "allegro")
+    learned = learn(demo, scenario)
+    obj = load_object("package://drake_models/ycb/004_sugar_box.sdf", simulation=scenario.simulation)
+    placed = dataclasses.replace(scenario.planning, object_xy=list(demo.object.xy), object_rest_pose=1)
+    X_WO = object_pose(obj, placed)
+    p, n = object_cloud(obj, X_WO, np.random.default_rng(0), spacing=scenario.planning.cloud_spacing)
+    return scenario, learned, p, n
+
+
+def test_finger_overlap_is_the_deepest_of_every_pair_of_fingers_probes(allegro_power):
+    """The compiled finger-against-finger overlap against every pair of probe spheres on different
+    fingers moved in numpy, at random joint values of the Allegro hand (whose thumb can reach into
+    its index): equal wherever two fingers' probes overlap, and where it reads -inf (no two runs'
+    bounding spheres meet) no pair overlaps."""
+    from pipeline.kinematics import random_configurations
+    from pipeline.optimise import TABLE_ONLY
+    from pipeline.plan import hand_setup
+
+    scenario, learned, p, n = allegro_power
+    result = plan(learned, p, n, scenario, np.random.default_rng(1))
+    problem = result.problem
+    kin, probes = hand_setup("allegro")
+    _, q = random_configurations(kin, 300, np.random.default_rng(2))
+    got = problem.scorer.finger_overlap(kin.full_joints(q))
+    finger_of = {link: f.name for f in kin.hand.fingers for link in f.links}
+    X_WL = kin.links(np.tile(np.eye(4), (len(q), 1, 1)), q)
+    centres, radii, fingers = [], [], []
+    for i, (c, r) in enumerate(zip(probes.centres, probes.radii, strict=True)):
+        keep = r != TABLE_ONLY
+        if kin.hand.links[i] not in finger_of or not keep.any():
+            continue
+        centres.append(np.einsum("nij,kj->nki", X_WL[:, i, :3, :3], c[keep]) + X_WL[:, i, None, :3, 3])
+        radii.append(r[keep])
+        fingers += [finger_of[kin.hand.links[i]]] * int(keep.sum())
+    c, r, f = np.concatenate(centres, axis=1), np.concatenate(radii), np.array(fingers)
+    overlap = r[:, None] + r[None, :] - np.linalg.norm(c[:, :, None] - c[:, None, :], axis=-1)
+    ref = np.where(f[:, None] != f[None, :], overlap, -np.inf).reshape(len(q), -1).max(axis=1)
+    touching = ref > 0.0
+    assert 0.05 < touching.mean() < 0.95
+    np.testing.assert_allclose(got[touching], ref[touching], atol=1e-12)
+    assert np.all(ref[np.isneginf(got)] <= 0.0)
+    # The plan returns no candidate with fingers in each other, closed or as open as it arrives.
+    tol = scenario.planning.optimise.finger_tolerance
+    opening = learned.hand_model.h_t_ - learned.hand_model.h_g_
+    for g in (0.0, 1.0):
+        qq = kin.clamp(result.q + g * result.openings[:, None] * opening)
+        assert problem.scorer.finger_overlap(kin.full_joints(qq)).max(initial=-np.inf) <= tol
+    assert len(result.q) > 0
