@@ -126,6 +126,16 @@ def forward_batch(X_WH, angles, parent, column, A):
     return out
 
 
+@njit(inline="always", cache=True)
+def _moved(X, c):
+    """(x, y, z) of the point c (first 3 entries) moved by the pose X (3x4 view)."""
+    return (
+        X[0, 0] * c[0] + X[0, 1] * c[1] + X[0, 2] * c[2] + X[0, 3],
+        X[1, 0] * c[0] + X[1, 1] * c[1] + X[1, 2] * c[2] + X[1, 3],
+        X[2, 0] * c[0] + X[2, 1] * c[1] + X[2, 2] * c[2] + X[2, 3],
+    )
+
+
 @njit(parallel=True, cache=True)
 def finger_overlap(angles, parent, column, A, probe_c, probe_r, run_body, run_start, run_sphere, pair_a, pair_b):
     """Deepest overlap (n,) m of two probe spheres on different fingers, the hand's base at the
@@ -146,26 +156,20 @@ def finger_overlap(angles, parent, column, A, probe_c, probe_r, run_body, run_st
             a, b = pair_a[k], pair_b[k]
             Ra, Rb = X[run_body[a]], X[run_body[b]]
             ca, cb = run_sphere[a], run_sphere[b]
-            d2 = 0.0
-            for r in range(3):
-                wa = Ra[r, 0] * ca[0] + Ra[r, 1] * ca[1] + Ra[r, 2] * ca[2] + Ra[r, 3]
-                wb = Rb[r, 0] * cb[0] + Rb[r, 1] * cb[1] + Rb[r, 2] * cb[2] + Rb[r, 3]
-                d2 += (wa - wb) * (wa - wb)
+            ax, ay, az = _moved(Ra, ca)
+            bx, by, bz = _moved(Rb, cb)
+            d2 = (ax - bx) ** 2 + (ay - by) ** 2 + (az - bz) ** 2
             # The runs' bounding spheres hold their probes whole: apart, no pair of probes touches.
             if d2 > (ca[3] + cb[3]) * (ca[3] + cb[3]):
                 continue
             for u in range(run_start[a], run_start[a + 1]):
                 if probe_r[u] <= 0.0:
                     continue
-                ux = Ra[0, 0] * probe_c[u, 0] + Ra[0, 1] * probe_c[u, 1] + Ra[0, 2] * probe_c[u, 2] + Ra[0, 3]
-                uy = Ra[1, 0] * probe_c[u, 0] + Ra[1, 1] * probe_c[u, 1] + Ra[1, 2] * probe_c[u, 2] + Ra[1, 3]
-                uz = Ra[2, 0] * probe_c[u, 0] + Ra[2, 1] * probe_c[u, 1] + Ra[2, 2] * probe_c[u, 2] + Ra[2, 3]
+                ux, uy, uz = _moved(Ra, probe_c[u])
                 for v in range(run_start[b], run_start[b + 1]):
                     if probe_r[v] <= 0.0:
                         continue
-                    vx = Rb[0, 0] * probe_c[v, 0] + Rb[0, 1] * probe_c[v, 1] + Rb[0, 2] * probe_c[v, 2] + Rb[0, 3]
-                    vy = Rb[1, 0] * probe_c[v, 0] + Rb[1, 1] * probe_c[v, 1] + Rb[1, 2] * probe_c[v, 2] + Rb[1, 3]
-                    vz = Rb[2, 0] * probe_c[v, 0] + Rb[2, 1] * probe_c[v, 1] + Rb[2, 2] * probe_c[v, 2] + Rb[2, 3]
+                    vx, vy, vz = _moved(Rb, probe_c[v])
                     d = probe_r[u] + probe_r[v] - np.sqrt((ux - vx) ** 2 + (uy - vy) ** 2 + (uz - vz) ** 2)
                     if d > worst:
                         worst = d
