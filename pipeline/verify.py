@@ -9,7 +9,7 @@ handle's hole stay open, its wall as thin as it was seen); a cloud seen from two
 back is unknown, is closed by its convex hull down to the table. Its mass is the object's nominal
 mass where the robot is told it (the judge draws the true one around it), else the volume of the
 cloud's convex hull times a nominal density; it must hold at the corners of household objects'
-physics that fail grasps (slippery and heavy, grippy and light), standing offset by the robot's
+physics that fail grasps (grippy and light, slippery and heavy), standing offset by the robot's
 localisation error one way and then the other. The candidate's joint-space plan is executed on it
 from the pre-grasp (the path from home does not touch the object), and the judge's rule (lifted,
 held by enough fingers) decides.
@@ -55,9 +55,17 @@ class VerifyConfig:
     # it must hold in, [friction, factor on the nominal mass] each: the corners of household objects'
     # range that fail grasps. Low friction with a heavy object lets it slide out; high friction keeps
     # a tall one's base on the table so that the squeeze tips it over (measured: a tablet tube held
-    # at 0.5, toppled at 0.95).
+    # at 0.5, toppled at 0.95). They are simulated in this order, up to the first a candidate fails
+    # in, and where no candidate holds in all of them the one that scores highest (Verifier.score:
+    # the physics held in before the first failure, and that one's fraction of the lift) is
+    # executed; so the physics most grasps hold in goes first, and a grasp that holds in part of the
+    # range is preferred to one that holds nowhere. (Which candidate holds in all, and is executed,
+    # does not depend on the order.) Measured on the tablet pinch of the toothpaste tube
+    # (experiment 1, seed 1), slippery and heavy first: no candidate of two plans held in both, all
+    # ten failed the slippery one, the first of them was executed and slipped; the one that held in
+    # the grippy, light physics lifted the true tube.
     density: float = 400.0
-    physics: list[list[float]] = dataclasses.field(default_factory=lambda: [[0.5, 1.25], [1.0, 0.8]])
+    physics: list[list[float]] = dataclasses.field(default_factory=lambda: [[1.0, 0.8], [0.5, 1.25]])
     # Convex parts of the perceived surface: first this many k-means clusters of its inside voxels;
     # then a part that stands more than `bulge` (m) proud of the perceived surface is split in two,
     # again and again, up to max_parts in all. Measured on a tea cup (3 mm wall, 45 mm radius): 24
@@ -83,13 +91,14 @@ class VerifyConfig:
     # False: the lift alone decides.
     self_contact: bool = True
     # The robot's localisation error, [mm, degrees] (its stated accuracy; the protocol's is 2 mm and
-    # 2 degrees): in the first physics the perceived object stands offset by that much (a turn about
+    # 2 degrees): in the last physics the perceived object stands offset by that much (a turn about
     # a random axis through its cloud's centre and a shift in a random direction, drawn once per
-    # object from the planner's stream), in the second by the inverse offset, and so on in turn, so
-    # that a grasp that holds only where the object was seen is not executed. Measured on a mug-rim
-    # grasp of tea cup 1 that held on the perceived model where it was seen and was squeezed out of
-    # the true cup 2 mm and 2 degrees away: on the perceived model at the true pose it was squeezed
-    # out too. [0, 0]: the object where it was seen.
+    # object from the planner's stream), in the one before it by the inverse offset, and so on in
+    # turn, so that a grasp that holds only where the object was seen is not executed. (Counted
+    # from the last, each default physics keeps the offset it had when the slippery one came
+    # first.) Measured on a mug-rim grasp of tea cup 1 that held on the perceived model where it
+    # was seen and was squeezed out of the true cup 2 mm and 2 degrees away: on the perceived model
+    # at the true pose it was squeezed out too. [0, 0]: the object where it was seen.
     pose_noise: list[float] = dataclasses.field(default_factory=lambda: [2.0, 2.0])
     # Processes that simulate a candidate's other physics while this one simulates its first (each
     # is independent of the others: the score is the same as in turn), up to one per physics more;
@@ -462,10 +471,12 @@ class Verifier:
             self.lift = (cfg.lift_m / scenario.motion.lift_m, cfg.lift_s)
         self.physics = [Physics(object_friction=mu, mass_scale=m) for mu, m in cfg.physics]
         # Where the perceived object stands in each physics (its SDF's frame is the world's): offset
-        # by the localisation error one way, then the other (an offset and its inverse).
+        # by the localisation error one way, then the other (an offset and its inverse), counted from
+        # the last physics (VerifyConfig.pose_noise).
         centre = 0.5 * (p_WO.min(axis=0) + p_WO.max(axis=0))
         X_off = pose_offset(rng, *cfg.pose_noise, centre)
-        self.X_WP = [X_off if k % 2 == 0 else np.linalg.inv(X_off) for k in range(len(self.physics))]
+        last = len(self.physics) - 1
+        self.X_WP = [X_off if (last - k) % 2 == 0 else np.linalg.inv(X_off) for k in range(len(self.physics))]
         self.hold_s = cfg.hold_s
         self.self_contact = cfg.self_contact
         self.workers = verification_workers(cfg)

@@ -120,7 +120,7 @@ def test_a_worker_process_simulates_the_second_physics_to_the_same_score(rim_tri
             assert v.workers == workers
             return v.score(plan)
 
-    holds, heavy_second, heavy_first = [[0.5, 1.25], [1.0, 0.8]], [[1.0, 0.8], [0.5, 200.0]], [[0.5, 200.0], [1.0, 0.8]]
+    holds, heavy_second, heavy_first = [[1.0, 0.8], [0.5, 1.25]], [[1.0, 0.8], [0.5, 200.0]], [[0.5, 200.0], [1.0, 0.8]]
     in_turn = [score(physics, 0) for physics in (holds, heavy_second, heavy_first)]
     beside = [score(physics, 1) for physics in (holds, heavy_second, heavy_first, holds)]
     assert beside == [*in_turn, in_turn[0]], (in_turn, beside)
