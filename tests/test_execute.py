@@ -127,6 +127,34 @@ def test_a_worker_process_simulates_the_second_physics_to_the_same_score(rim_tri
     assert in_turn[0] == 2.0 and 1.0 <= in_turn[1] < 2.0 and in_turn[2] < 1.0, in_turn
 
 
+def test_the_last_verification_physics_stands_at_the_drawn_offset(rim_trial):
+    """The perceived object's localisation offset is drawn once per object; the last physics stands
+    at it, the one before at its inverse, and so on: so listing another physics in front moves
+    none of the others' poses (the grippy corner put first kept every verified trial's verdict)."""
+    import numpy as np
+
+    from pipeline.objects import load_object
+    from pipeline.verify import Verifier
+
+    _, d = rim_trial
+    scenario = load_scenario()
+    mass = load_object("tea_cup_1").mass
+
+    def poses(physics):
+        cfg = dataclasses.replace(scenario.planning.verify, physics=physics)
+        sc = dataclasses.replace(scenario, planning=dataclasses.replace(scenario.planning, verify=cfg))
+        with Verifier(sc, d["plan"].grid, d["points"], False, np.random.default_rng(0), mass, d["normals"]) as v:
+            return v.X_WP
+
+    (alone,) = poses([[0.5, 1.25]])
+    grippy_first = poses([[1.0, 0.8], [0.5, 1.25]])
+    three = poses([[0.7, 1.0], [1.0, 0.8], [0.5, 1.25]])
+    assert not np.allclose(alone, np.eye(4)), alone
+    np.testing.assert_allclose(grippy_first[1], alone)
+    np.testing.assert_allclose(grippy_first[0] @ alone, np.eye(4), atol=1e-12)
+    np.testing.assert_allclose(three[1:], grippy_first)
+
+
 def test_the_planner_plans_again_when_nothing_verifies(rim):
     """Verification physics no grasp passes (the perceived cup 200 times its nominal mass): each plan
     leaves nothing verified, so the planner plans once more on the same cloud (replans 1), then
