@@ -70,6 +70,9 @@ class LiftResult:
     # Wall-clock seconds of the simulation up to the end of the hold, where the lift is judged (the
     # disturbance test, when run, takes the rest of wall_s).
     lift_wall_s: float = 0.0
+    # Simulated time (s) at which a `stop_when_lost` execution stopped, the object lost for good
+    # (None: it ran to the end).
+    stopped_lost_s: float | None = None
 
 
 def fingers_touching(plant, plant_context, hand, object_body) -> list[str]:
@@ -100,6 +103,17 @@ def finger_normal_forces(plant, plant_context, hand, object_body, count: bool = 
     return out
 
 
+def robot_touches(plant, plant_context, robot_models, object_body) -> bool:
+    """Whether any body of the model instances robot_models (the arm's, the hand's) is in contact
+    with object_body."""
+    for A, B, _ in _point_pair_normals(plant, plant_context):
+        if object_body.index() in (A.index(), B.index()):
+            other = B if A.index() == object_body.index() else A
+            if other.model_instance() in robot_models:
+                return True
+    return False
+
+
 def finger_self_forces(plant, plant_context, hand, hand_model) -> dict[str, float]:
     """Returns {finger name: summed normal force (N) of its links' contacts with the links of the
     hand's other fingers}, every finger of the description (a contact counts for both fingers);
@@ -114,6 +128,11 @@ def finger_self_forces(plant, plant_context, hand, hand_model) -> dict[str, floa
             out[fa] += normal
             out[fb] += normal
     return out
+
+
+# An object left this close (m) to its height when the hand began to close, untouched, after the
+# squeeze is on the table: lost for good (execute_plan's stop_when_lost).
+LOST_HEIGHT_M = 0.005
 
 
 class _Disturbance(LeafSystem):
@@ -178,6 +197,7 @@ def execute_plan(
     disturbance: bool = False,
     closing_dt: float = 0.02,
     on_sample=None,
+    stop_when_lost: bool = False,
 ) -> Execution:
     """Simulates a joint-space plan on a free object resting at X_WO (4, 4); physics decides.
 
@@ -186,6 +206,11 @@ def execute_plan(
     hold, the judge's disturbance test (scenario.evaluation). The judge's rules are
     scenario.evaluation's. on_sample: called as on_sample(t, plant, plant_context) at every sample
     time (every 0.25 s, and every closing_dt while the hand closes and squeezes), for reports.
+    stop_when_lost: end the simulation once the verdict cannot change (for the verification, which
+    needs the verdict and the height, not the rest of the lift): after the squeeze, when at two
+    sample times in a row nothing of the robot touches the object and it stands within
+    LOST_HEIGHT_M of its height when the hand began to close (on the table, left behind; the hand
+    only rises from there, so nothing can lift it again). The lift is then its height at that time.
     """
     judge: EvaluationConfig = scenario.evaluation
     if physics is not None:
@@ -263,6 +288,9 @@ def execute_plan(
         return abs(a - b) < 1e-6
 
     X_now = X_WO0
+    robot_models = {station.arm_model, station.hand_model}
+    untouched = 0
+    stopped_lost = None
 
     for t in sample_times:
         if t > t_end + 1e-6 and np.linalg.norm(X_now[:3, 3] - poses["end"][:3, 3]) > 2 * judge.disturbance_max_m:
@@ -306,6 +334,18 @@ def execute_plan(
         if t >= t_end - 1e-6 and lift is None:
             lift = z
             fingers = fingers_touching(plant, plant_context, hand, body)
+        if stop_when_lost and lift is None and forces is not None and t > t_closed + 1e-6:
+            # Against its height when the hand began to close: a perceived model offset by the
+            # localisation error may have settled a few mm onto the table before.
+            settled = float(X_now[2, 3] - poses["close"][2, 3])
+            left = abs(settled) < LOST_HEIGHT_M and not robot_touches(plant, plant_context, robot_models, body)
+            untouched = untouched + 1 if left else 0
+            if untouched >= 2:
+                stopped_lost = float(t)
+                lift = z
+                lifted_z = z if lifted_z is None else lifted_z
+                fingers = fingers_touching(plant, plant_context, hand, body)
+                break
         if t > t_end + 1e-6 and near((t - t_end) / judge.disturbance_s, round((t - t_end) / judge.disturbance_s)):
             poses[f"push{int(round((t - t_end) / judge.disturbance_s))}"] = X_now
         if abs(t / 0.25 - round(t / 0.25)) < 1e-6 or near(t, t_end):
@@ -359,6 +399,7 @@ def execute_plan(
         disturbance_m=disturbance_m,
         disturbances_survived=survived,
         disturbance_error=disturbance_error,
+        stopped_lost_s=stopped_lost,
     )
     return Execution(result=result, closing_trace=closing_trace, plan=plan)
 

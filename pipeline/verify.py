@@ -335,7 +335,8 @@ def _worker_main() -> None:
 
             try:
                 r = execute_plan(
-                    scenario, sdf, X_WP, plan, record=False, physics=physics, on_sample=still_wanted
+                    scenario, sdf, X_WP, plan, record=False, physics=physics, on_sample=still_wanted,
+                    stop_when_lost=True,
                 ).result
                 # What the verdict needs, not the traces.
                 result = dataclasses.replace(r, height_trace=[], html=None)
@@ -528,7 +529,9 @@ class Verifier:
             # The worker died (or abandoned it, which it is never asked to for a job waited on):
             # simulated here.
         try:
-            return execute_plan(self.scenario, self.sdf, X_WP, plan, record=False, physics=physics).result
+            return execute_plan(
+                self.scenario, self.sdf, X_WP, plan, record=False, physics=physics, stop_when_lost=True
+            ).result
         except RuntimeError:
             return None
 

@@ -155,6 +155,36 @@ def test_the_last_verification_physics_stands_at_the_drawn_offset(rim_trial):
     np.testing.assert_allclose(three[1:], grippy_first)
 
 
+def test_the_verification_stops_a_lift_that_left_the_object_behind(rim_trial):
+    """stop_when_lost (the verification's): a grasp that leaves the object on the table (here 200
+    times its mass) ends once nothing of the robot touches the object at two samples in a row after
+    the squeeze, with the verdict and the height the whole run gives; a grasp that holds runs to the
+    end, exactly as without it."""
+    from pipeline.judge import Physics
+    from pipeline.objects import load_object
+    from pipeline.simulate import execute_plan
+    from pipeline.trajectory import from_pregrasp
+
+    scenario = load_scenario()
+    _, d = rim_trial
+    short = from_pregrasp(d["refined"].plan, scenario.planning.verify.hold_s)
+    sdf = str(load_object("tea_cup_1").sdf_path)
+
+    def run(physics, stop):
+        return execute_plan(scenario, sdf, d["X_WO"], short, record=False, physics=physics, stop_when_lost=stop).result
+
+    heavy = Physics(object_friction=0.5, mass_scale=200.0)
+    whole, stopped = run(heavy, False), run(heavy, True)
+    assert not whole.success and not stopped.success
+    assert whole.stopped_lost_s is None and stopped.stopped_lost_s is not None
+    assert short.t_closed < stopped.stopped_lost_s < short.duration - 1.0, (stopped.stopped_lost_s, short.duration)
+    assert stopped.failure_mode == whole.failure_mode and abs(stopped.lift_m - whole.lift_m) < 0.005
+    holds = Physics(object_friction=d["physics"].object_friction, mass_scale=d["physics"].mass_scale)
+    whole, stopped = run(holds, False), run(holds, True)
+    assert whole.success and stopped.success and stopped.stopped_lost_s is None
+    assert stopped.lift_m == whole.lift_m and stopped.finger_forces_n == whole.finger_forces_n
+
+
 def test_the_planner_plans_again_when_nothing_verifies(rim):
     """Verification physics no grasp passes (the perceived cup 200 times its nominal mass): each plan
     leaves nothing verified, so the planner plans once more on the same cloud (replans 1), then
