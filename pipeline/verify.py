@@ -335,8 +335,7 @@ def _worker_main() -> None:
 
             try:
                 r = execute_plan(
-                    scenario, sdf, X_WP, plan, record=False, physics=physics, on_sample=still_wanted,
-                    stop_when_lost=True,
+                    scenario, sdf, X_WP, plan, record=False, physics=physics, on_sample=still_wanted, stop_when_lost=True
                 ).result
                 # What the verdict needs, not the traces.
                 result = dataclasses.replace(r, height_trace=[], html=None)
