@@ -334,9 +334,8 @@ def _worker_main() -> None:
                     raise _AbandonedError
 
             try:
-                r = execute_plan(
-                    scenario, sdf, X_WP, plan, record=False, physics=physics, on_sample=still_wanted, stop_when_lost=True
-                ).result
+                run = dict(record=False, physics=physics, on_sample=still_wanted, stop_when_lost=True)
+                r = execute_plan(scenario, sdf, X_WP, plan, **run).result
                 # What the verdict needs, not the traces.
                 result = dataclasses.replace(r, height_trace=[], html=None)
             except _AbandonedError:
