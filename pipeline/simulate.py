@@ -344,7 +344,7 @@ def execute_plan(
                 stopped_lost = float(t)
                 lift = z
                 lifted_z = z if lifted_z is None else lifted_z
-                fingers = fingers_touching(plant, plant_context, hand, body)
+                fingers = []  # nothing of the robot touches it
                 break
         if t > t_end + 1e-6 and near((t - t_end) / judge.disturbance_s, round((t - t_end) / judge.disturbance_s)):
             poses[f"push{int(round((t - t_end) / judge.disturbance_s))}"] = X_now
