@@ -172,7 +172,7 @@ def _add_verify_arg(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--replans", type=_at_least(0), metavar="R",
         help="plan again on the same cloud, up to R times, when a plan leaves nothing to execute (no feasible "
-        "candidate, or none of the K that holds; default: the scenario's, 1; 0: one plan)",
+        "candidate, or none of the K that holds; default: the scenario's, 3; 0: one plan)",
     )  # fmt: skip
 
 
