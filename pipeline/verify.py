@@ -49,7 +49,7 @@ class VerifyConfig:
     # Measured on experiment 1 (README): 1 replan lifted 48/63 novel against 41/63 with none
     # (2026-12-17). With the verification's early stop the later rounds cost less, and 3 lifted
     # 54/63 against 53/63 with 1, the Allegro's set 12/18 against 11/18, none lost (2026-12-24):
-    # the trials that plan a third and fourth time take about 1.6x as long, the others the same.
+    # the trials that plan a third and fourth time take about 1.7x as long, the others the same.
     replans: int = 3
     # The perceived object's nominal density (kg/m^3, over its cloud's convex hull; used when its
     # nominal mass is not known: experiment 1 with the nominal mass lifted 46/63 novel, with this
