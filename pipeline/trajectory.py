@@ -21,6 +21,15 @@ from scipy.spatial.transform import Rotation, Slerp
 class MotionConfig:
     # Seconds at the start before the arm moves (the scene settles).
     settle_s: float = 0.3
+    # Seconds the arm rests at the pre-grasp before the approach. A spline through the pre-grasp
+    # carries the path from home's speed on into the approach and cuts the corner between them, so
+    # that the hand executed near the pre-grasp is not the one the verification simulates (from rest
+    # at the pre-grasp): measured on a herring tin standing on its long side (the dumpling power,
+    # `demo --demo auto --seed 2`), the hand swept the tin over between 0.12 s before the pre-grasp
+    # and 0.13 s after it, where the same plan executed from rest at the pre-grasp held it. At rest
+    # there for the verification's settle (pipeline.verify), the motion from the pre-grasp on is the
+    # one verified, to the knot. 0: no stop.
+    pregrasp_rest_s: float = 0.2
     # Seconds of the approach from the pre-grasp to the grasp.
     approach_s: float = 1.0
     # Seconds of the closing stage at most (every finger closes until contact stops it, through the
@@ -96,8 +105,14 @@ class JointPlan:
     t_closed: float
     t_lifted: float
     closing: ClosingPlan | None = None
-    # The index of the knot at the pre-grasp (the path from the start ends there).
+    # The index of the knot at the pre-grasp (the path from the start ends there), and of the knot the
+    # approach departs from (the end of the rest at the pre-grasp; i_pre where there is none).
     i_pre: int = 0
+    i_depart: int | None = None
+
+    @property
+    def depart(self) -> int:
+        return self.i_pre if self.i_depart is None else self.i_depart
 
     @property
     def duration(self) -> float:
@@ -152,6 +167,11 @@ def grasp_plan(
     for a, b in zip(way[:-1], way[1:], strict=True):
         t += segment_time(a, b, velocity_limits, cfg.velocity_fraction)
         knots.append((t, b, q_open))
+    i_pre = len(knots) - 1
+    if cfg.pregrasp_rest_s > 0:
+        t += cfg.pregrasp_rest_s
+        knots.append((t, way[-1], q_open))
+    i_depart = len(knots) - 1
     step = cfg.approach_s / (len(approach) + 1)
     prev = way[-1]
     for q_k in [*approach, q_grasp]:
@@ -172,7 +192,6 @@ def grasp_plan(
     knots.append((t, q_lift, q_open))
     t_lifted = t
     knots.append((t + cfg.hold_s, q_lift, q_open))
-    i_pre = len(way)
     closing = ClosingPlan(
         q_start=np.asarray(q_open, float),
         q_contact=None if q_contact is None else np.asarray(q_contact, float),
@@ -182,16 +201,22 @@ def grasp_plan(
         t_squeezed=t_squeezed,
         speed=closing_speed,
     )
-    return JointPlan(knots=knots, t_close=t_close, t_closed=t_squeezed, t_lifted=t_lifted, closing=closing, i_pre=i_pre)
+    return JointPlan(
+        knots=knots, t_close=t_close, t_closed=t_squeezed, t_lifted=t_lifted, closing=closing, i_pre=i_pre,
+        i_depart=i_depart,
+    )  # fmt: skip
 
 
 def from_pregrasp(plan: JointPlan, hold_s: float, settle_s: float = 0.2, lift: tuple | None = None) -> JointPlan:
     """Returns the plan starting at its pre-grasp (after settle_s at rest there), ending hold_s after
     the lift: the part of a grasp that involves the object. lift: (fraction, seconds), a shorter lift
-    (the arm's joints that far from the grasp's towards the lift's, in that time)."""
-    shift = plan.knots[plan.i_pre][0] - settle_s
-    t_pre, q_arm, q_hand = plan.knots[plan.i_pre]
-    knots = [(0.0, q_arm, q_hand)] + [(t - shift, a, h) for t, a, h in plan.knots[plan.i_pre :]]
+    (the arm's joints that far from the grasp's towards the lift's, in that time). Where the plan
+    rests at the pre-grasp, settle_s replaces that rest: from the departure on the two are the same
+    spline (a shape-preserving cubic's segment depends on its neighbouring knots only, and both
+    leave the pre-grasp at rest)."""
+    shift = plan.knots[plan.depart][0] - settle_s
+    t_pre, q_arm, q_hand = plan.knots[plan.depart]
+    knots = [(0.0, q_arm, q_hand)] + [(t - shift, a, h) for t, a, h in plan.knots[plan.depart :]]
     t_lifted = plan.t_lifted - shift
     if lift is not None:
         fraction, seconds = lift

@@ -512,6 +512,39 @@ def test_the_plan_keeps_every_joint_within_its_velocity_limits_and_closes_before
     assert np.allclose(whole.knots[-1][1], lift) and whole.knots[-1][0] == pytest.approx(whole.t_lifted + 0.3)
 
 
+def test_the_arm_executes_from_the_pre_grasp_the_motion_the_verification_simulates():
+    """The arm comes to rest at the pre-grasp, so the path from home does not carry its speed into the
+    approach: from the departure on, the executed spline is the verified one (from rest at the
+    pre-grasp), and without the rest it is not."""
+    from pipeline.trajectory import MotionConfig, arm_path, from_pregrasp, grasp_plan
+
+    rng = np.random.default_rng(5)
+    limits = np.radians([110, 110, 128, 128, 204, 184, 184])
+    home, pre = rng.uniform(-1, 1, 7), rng.uniform(-1, 1, 7)
+    approach = [pre + 0.04 * k for k in range(1, 4)]
+    grasp, lift = pre + 0.16, pre + 0.5
+    q_open, q_contact = np.zeros(15), np.full(15, 0.3)
+
+    def gap(cfg):
+        plan = grasp_plan([home, pre], approach, grasp, lift, q_open, q_contact, ["thumb"], cfg, limits, 1.0)
+        verified = from_pregrasp(plan, 0.3)
+        t0, t1 = plan.knots[plan.depart][0], plan.t_close
+        shift = t0 - verified.knots[verified.depart][0]
+        executed = arm_path(plan, t0, t1, 50)
+        simulated = arm_path(verified, t0 - shift, t1 - shift, 50)
+        return plan, float(np.abs(executed - simulated).max())
+
+    plan, d = gap(MotionConfig())
+    assert d < 1e-12
+    # It rests there: the arm at the pre-grasp throughout the rest, the path from home ending there.
+    t_pre, t_depart = plan.knots[plan.i_pre][0], plan.knots[plan.depart][0]
+    assert t_depart - t_pre == pytest.approx(MotionConfig().pregrasp_rest_s)
+    assert np.abs(arm_path(plan, t_pre, t_depart, 10) - pre).max() < 1e-12
+    # Without the rest, the spline runs on through the pre-grasp and departs along another path.
+    _, d = gap(MotionConfig(pregrasp_rest_s=0.0))
+    assert d > 1e-3
+
+
 def test_a_finger_that_presses_the_hand_harder_than_the_object_has_slid_off():
     """Verification's rule for a grasp that lifts on the perceived model: it holds only if no finger
     presses the other fingers harder than the object (and than the judge's grip force)."""
