@@ -490,6 +490,10 @@ def cmd_scripted(args) -> int:
     return 0 if r.success else 1
 
 
+# `demo --demo rows`: each transfer with its row's demonstration (models/protocols/demo.yaml).
+ROWS = "rows"
+
+
 def demo_pairs() -> dict[str, list[tuple[str, list[str]]]]:
     """`demo`'s transfers per hand, {hand: [(demonstration, [object, ...]), ...]}: the rows of
     models/protocols/demo.yaml."""
@@ -782,10 +786,12 @@ def build_parser() -> argparse.ArgumentParser:
         "scenario's, dlr_hit_2)",
     )
     p.add_argument("--no-html", action="store_true", help="do not record Meshcat replays")
+    # The library by default: a user asks "how do I pick this up?", not which demonstration suits
+    # the object (measured on seeds 0-4: the library 15/15, the rows' demonstrations 12/15; README).
     p.add_argument(
-        "--demo", choices=[AUTO],
-        help="auto: plan each transfer with the hand's whole library instead of its row's demonstration "
-        "(the baseline still replays the row's)",
+        "--demo", choices=[AUTO, ROWS], default=AUTO,
+        help="auto (default): plan each transfer with the hand's whole library; rows: with its row's "
+        "demonstration (models/protocols/demo.yaml; the baseline replays the row's either way)",
     )  # fmt: skip
     p.set_defaults(func=cmd_demo)
 
