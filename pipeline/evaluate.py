@@ -139,7 +139,8 @@ class Trial:
     # The executed grasp: the fraction of the demonstrated opening the hand arrived with; the normal
     # force (N) of each finger on the object after the squeeze, and on the hand's other fingers; the
     # object's motion during the closing (mm, degrees), before the squeeze and during it (mm); the
-    # disturbance pushes survived (of 6).
+    # largest normal force (N) the robot pressed it with before the closing (the arriving hand),
+    # and when (s into the execution); the disturbance pushes survived (of 6).
     opening: float | None = None
     finger_forces_n: dict = dataclasses.field(default_factory=dict)
     finger_self_forces_n: dict = dataclasses.field(default_factory=dict)
@@ -147,6 +148,8 @@ class Trial:
     closing_motion_deg: float = 0.0
     pushed_mm: float = 0.0
     squeeze_motion_mm: float = 0.0
+    approach_force_n: float = 0.0
+    approach_force_t: float | None = None
     disturbances_survived: int | None = None
     # When the simulation failed during the pushes, its error (the lift's verdict stands).
     disturbance_error: str | None = None
@@ -158,6 +161,9 @@ class Trial:
     # Verification (pipeline.verify): seconds, and whether the executed candidate held on the
     # perceived object (None: not verified).
     verify_s: float = 0.0
+    # The executed candidate's largest normal force (N) on the perceived object before the closing,
+    # over the verification's physics it was simulated in (None: not verified).
+    verify_approach_force_n: float | None = None
     # The judge's simulation up to its verdict on the lift (the end of the hold), seconds: plan_s +
     # refine_s + verify_s + sim_lift_s is the trial from plan to lift; sim_s - sim_lift_s the
     # disturbance test after it.
@@ -255,26 +261,28 @@ def run_trial(
 
 
 def _verify(scenario, workcell, candidates, refined, result, p, n, partial, demo, kin, rng, mass_kg):
-    """(refined, verified, seconds, score): simulates the feasible candidates, best first, on the
+    """(refined, verified, seconds, score, approach force): simulates the feasible candidates, best first, on the
     object as perceived, and returns the first that holds there (verified True), or, when none of
     verify.candidates does, the one that got furthest (Verifier.score; the best-ranked of equals;
     verified False); verified and score None when nothing was simulated (no feasible candidate, or
-    verification off). Each next feasible candidate is refined only when the one before it failed.
+    verification off). The approach force: the returned candidate's largest (N) on the perceived
+    object before the closing (Verifier.approach_force_n; None when not simulated). Each next
+    feasible candidate is refined only when the one before it failed.
     mass_kg: the object's nominal mass. p, n: the cloud the planner saw and its normals."""
     verify_cfg = scenario.planning.verify
     if verify_cfg.candidates <= 0 or refined.plan is None:
-        return refined, None, 0.0, None
+        return refined, None, 0.0, None, None
     t0 = time.perf_counter()
     current, tried, verified = refined, 0, False
     rejected = list(refined.rejected)
-    best = (-1.0, refined, rejected)
+    best = (-1.0, refined, rejected, None)
     with Verifier(scenario, result.grid, p, partial, rng, mass_kg, n) as verifier:
         while current.plan is not None and tried < verify_cfg.candidates:
             tried += 1
             score = verifier.score(current.plan)
             if score > best[0]:
                 # What was rejected before this candidate, as its trial reports.
-                best = (score, current, list(rejected))
+                best = (score, current, list(rejected), verifier.approach_force_n)
             if score >= len(verifier.physics):
                 verified = True
                 break
@@ -282,8 +290,8 @@ def _verify(scenario, workcell, candidates, refined, result, p, n, partial, demo
                 workcell, candidates, demo, kin, scenario.refine, scenario.motion, rng, start=current.cluster + 1
             )
             rejected += current.rejected
-    score, chosen, chosen_rejected = best
-    return dataclasses.replace(chosen, rejected=chosen_rejected), verified, time.perf_counter() - t0, score
+    score, chosen, chosen_rejected, force = best
+    return dataclasses.replace(chosen, rejected=chosen_rejected), verified, time.perf_counter() - t0, score, force
 
 
 def run_trial_detailed(
@@ -345,16 +353,17 @@ def run_trial_detailed(
         workcell = Workcell(scenario, str(model.sdf_path), X_seen)
     refined = refine(workcell, candidates, demo, kin, scenario.refine, scenario.motion, rng)
     refine_s, verify_s, verified, score, plans = refined.refine_s, 0.0, None, None, 1
+    verify_force = None
     if method == "transfer":
 
         def nothing_to_execute(refined, verified) -> bool:
             return refined.plan is None or (verify_cfg.candidates > 0 and not verified)
 
         # The robot is told the object's nominal mass (the judge draws the true one around it).
-        refined, verified, verify_s, score = _verify(
+        refined, verified, verify_s, score, verify_force = _verify(
             scenario, workcell, candidates, refined, result, p, n, partial, demo, kin, rng, model.mass
         )
-        fallback = (score, result, refined, verified)
+        fallback = (score, result, refined, verified, verify_force)
         # When the planner's own checks leave nothing to execute (no feasible candidate, or none that
         # holds on the object as perceived), it plans again on the same cloud: the optimiser's next
         # restarts, from the trial's stream. Measured on experiment 1 (one plan each): verified grasps
@@ -369,17 +378,17 @@ def run_trial_detailed(
             plan_s += time.perf_counter() - t0
             refined = refine(workcell, candidates, demo, kin, scenario.refine, scenario.motion, rng)
             refine_s += refined.refine_s
-            refined, verified, s, score = _verify(
+            refined, verified, s, score, verify_force = _verify(
                 scenario, workcell, candidates, refined, result, p, n, partial, demo, kin, rng, model.mass
             )
             verify_s += s
-            best_score, _, best_refined, _ = fallback
+            best_score, _, best_refined, _, _ = fallback
             if (best_refined.plan is None and refined.plan is not None) or (score or 0.0) > (best_score or 0.0):
-                fallback = (score, result, refined, verified)
+                fallback = (score, result, refined, verified, verify_force)
         if nothing_to_execute(refined, verified):
             # None verified: of all rounds' simulated candidates, the one that got furthest on the
             # perceived object (the earliest of equals; verification off: the first feasible).
-            score, result, refined, verified = fallback
+            score, result, refined, verified, verify_force = fallback
     base = dict(
         object=object_id,
         demo=demo.name if demo is not None else AUTO,
@@ -398,6 +407,7 @@ def run_trial_detailed(
         verify_s=verify_s,
         verified=verified,
         verify_score=None if score is None else round(score, 3),
+        verify_approach_force_n=None if verify_force is None else round(verify_force, 2),
         plans=plans,
     )
     if library and method == "transfer":
@@ -438,6 +448,8 @@ def run_trial_detailed(
         closing_motion_deg=round(r.closing_motion_deg, 2),
         pushed_mm=round(1000 * r.pushed_m, 2),
         squeeze_motion_mm=round(1000 * r.squeeze_motion_m, 2),
+        approach_force_n=round(r.approach_force_n, 2),
+        approach_force_t=None if r.approach_force_t is None else round(r.approach_force_t, 2),
         disturbances_survived=r.disturbances_survived,
         disturbance_error=r.disturbance_error,
         **base,

@@ -57,6 +57,11 @@ class LiftResult:
     pushed_m: float = 0.0
     # How far it moved during the squeeze (m).
     squeeze_motion_m: float = 0.0
+    # The largest normal force (N) the robot pressed the object with, summed over its contacts, at a
+    # sample time before the closing began (the path from home and the approach: the open hand
+    # arriving), and the sample's time (s; None when nothing touched it).
+    approach_force_n: float = 0.0
+    approach_force_t: float | None = None
     # The closing fingers that contact stopped (the others closed on nothing).
     stopped_fingers: list[str] = dataclasses.field(default_factory=list)
     # The disturbance test: the object's displacement (m) over each direction's push, in the order
@@ -101,6 +106,18 @@ def finger_normal_forces(plant, plant_context, hand, object_body, count: bool = 
         if finger is not None:
             out[finger] += 1.0 if count else normal
     return out
+
+
+def robot_force(plant, plant_context, robot_models, object_body) -> float:
+    """The summed normal force (N) of the contacts between bodies of the model instances robot_models
+    (the arm's, the hand's) and object_body."""
+    total = 0.0
+    for A, B, normal in _point_pair_normals(plant, plant_context):
+        if object_body.index() in (A.index(), B.index()):
+            other = B if A.index() == object_body.index() else A
+            if other.model_instance() in robot_models:
+                total += normal
+    return total
 
 
 def robot_touches(plant, plant_context, robot_models, object_body) -> bool:
@@ -291,6 +308,7 @@ def execute_plan(
     robot_models = {station.arm_model, station.hand_model}
     untouched = 0
     stopped_lost = None
+    approach_force, approach_force_t = 0.0, None
 
     for t in sample_times:
         if t > t_end + 1e-6 and np.linalg.norm(X_now[:3, 3] - poses["end"][:3, 3]) > 2 * judge.disturbance_max_m:
@@ -319,6 +337,11 @@ def execute_plan(
                 poses[name] = X_now
                 if name == "end":
                     lift_wall = time.perf_counter() - t0
+        if t < t_close - 1e-9:
+            # Observed only, at the sample times there are anyway: the simulation is the same.
+            f = robot_force(plant, plant_context, robot_models, body)
+            if f > approach_force:
+                approach_force, approach_force_t = f, float(t)
         if t_close - 1e-9 <= t <= t_closed + 1e-9:
             q_now = np.array([j.get_angle(plant_context) for j in hand_joints])
             X_WH_now = plant.EvalBodyPoseInWorld(plant_context, palm).GetAsMatrix4()
@@ -395,6 +418,8 @@ def execute_plan(
         closing_motion_deg=moved_deg,
         pushed_m=pushed,
         squeeze_motion_m=squeezed,
+        approach_force_n=approach_force,
+        approach_force_t=approach_force_t,
         stopped_fingers=stopped,
         disturbance_m=disturbance_m,
         disturbances_survived=survived,

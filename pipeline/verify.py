@@ -483,6 +483,9 @@ class Verifier:
         self.workers = verification_workers(cfg)
         self.busy_load = cfg.busy_load
         self._yaml = yaml_dump_typed(self.scenario) if self.workers else None
+        # The last scored plan's largest approach force (N) on the perceived object over the physics
+        # simulated (pipeline.simulate.LiftResult.approach_force_n), for the record; None: none.
+        self.approach_force_n = None
 
     def score(self, plan) -> float:
         """How far the JointPlan gets with the perceived object, in [0, len(physics)]: the physics it
@@ -491,6 +494,7 @@ class Verifier:
         the simulation fails on a model made from a cloud). It holds when the score is len(physics).
         With workers, the physics after the first are simulated in them while this process
         simulates the first, and abandoned after a failure; the score is the same."""
+        self.approach_force_n = None
         if self.sdf is None:
             return 0.0
         short = from_pregrasp(plan, self.hold_s, lift=self.lift)
@@ -508,6 +512,7 @@ class Verifier:
                 r = self._result(pending.pop(k, None), short, physics, X_WP)
                 if r is None:
                     return held
+                self.approach_force_n = max(self.approach_force_n or 0.0, r.approach_force_n)
                 if not r.success or (self.self_contact and slid_off(r, self.scenario.evaluation.grip_force_n)):
                     # Below 1: a partial lift never counts as holding in this physics.
                     return held + 0.99 * float(np.clip(r.lift_m / height, 0.0, 1.0))

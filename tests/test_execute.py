@@ -3,6 +3,7 @@
 import copy
 import dataclasses
 
+import numpy as np
 import pytest
 
 from pipeline.demonstration import load_demonstration
@@ -308,3 +309,26 @@ def test_a_trial_with_nothing_feasible_is_named_by_its_commonest_rejection():
     assert named(grasp, "unreachable") == "unreachable"
     assert named() == "no feasible candidate"
     assert Refined(3, None, None, [(0, grasp)]).failure_mode is None
+
+
+def test_a_hand_that_hits_the_object_on_its_way_in_is_on_record(rim_trial):
+    """The execution records the largest force the robot pressed the object with before the hand
+    began to close, and when: nothing for the trial's own grasp of the cup where it stands; with the
+    cup moved a few cm towards the wrist, under the arriving fingers, a force before the closing.
+    Observed at the sample times there are anyway, the simulation is the same."""
+    from pipeline.objects import load_object
+    from pipeline.simulate import execute_plan
+    from pipeline.trajectory import from_pregrasp
+
+    scenario = load_scenario()
+    t, d = rim_trial
+    short = from_pregrasp(d["refined"].plan, scenario.planning.verify.hold_s)
+    sdf = str(load_object("tea_cup_1").sdf_path)
+    clean = execute_plan(scenario, sdf, d["X_WO"], short, record=False, physics=d["physics"]).result
+    assert clean.approach_force_n < 1.0, clean.approach_force_n
+    X_WO = np.array(d["X_WO"], float)
+    towards = d["refined"].X_WH[:2, 3] - X_WO[:2, 3]
+    X_WO[:2, 3] += 0.03 * towards / np.linalg.norm(towards)
+    hit = execute_plan(scenario, sdf, X_WO, short, record=False, physics=d["physics"]).result
+    assert hit.approach_force_n > 1.0, hit.approach_force_n
+    assert hit.approach_force_t < short.t_close, (hit.approach_force_t, short.t_close)
