@@ -108,27 +108,26 @@ def finger_normal_forces(plant, plant_context, hand, object_body, count: bool = 
     return out
 
 
-def robot_force(plant, plant_context, robot_models, object_body) -> float:
-    """The summed normal force (N) of the contacts between bodies of the model instances robot_models
-    (the arm's, the hand's) and object_body."""
-    total = 0.0
+def _robot_object_normals(plant, plant_context, robot_models, object_body):
+    """Yields the normal force (N) of every contact between a body of the model instances
+    robot_models (the arm's, the hand's) and object_body."""
     for A, B, normal in _point_pair_normals(plant, plant_context):
         if object_body.index() in (A.index(), B.index()):
             other = B if A.index() == object_body.index() else A
             if other.model_instance() in robot_models:
-                total += normal
-    return total
+                yield normal
+
+
+def robot_force(plant, plant_context, robot_models, object_body) -> float:
+    """The summed normal force (N) of the robot's contacts with object_body (robot_models: the
+    arm's and the hand's model instances)."""
+    return float(sum(_robot_object_normals(plant, plant_context, robot_models, object_body)))
 
 
 def robot_touches(plant, plant_context, robot_models, object_body) -> bool:
     """Whether any body of the model instances robot_models (the arm's, the hand's) is in contact
     with object_body."""
-    for A, B, _ in _point_pair_normals(plant, plant_context):
-        if object_body.index() in (A.index(), B.index()):
-            other = B if A.index() == object_body.index() else A
-            if other.model_instance() in robot_models:
-                return True
-    return False
+    return any(True for _ in _robot_object_normals(plant, plant_context, robot_models, object_body))
 
 
 def finger_self_forces(plant, plant_context, hand, hand_model) -> dict[str, float]:
