@@ -126,6 +126,40 @@ def forward_batch(X_WH, angles, parent, column, A):
     return out
 
 
+@njit(parallel=True, cache=True)
+def forward_select(X_WH, angles, parent, column, A, bodies):
+    """Poses (n, K, 4, 4) of the bodies `bodies` (K,) alone, as forward_batch computes them: the
+    batch's other bodies are never written out (20,000 configurations of 21 bodies are 54 MB)."""
+    n = X_WH.shape[0]
+    n_bodies = parent.shape[0] + 1
+    out = np.zeros((n, bodies.shape[0], 4, 4))
+    for i in prange(n):
+        X = np.empty((n_bodies, 3, 4))
+        _forward(X_WH[i], angles[i], parent, column, A, X)
+        for k in range(bodies.shape[0]):
+            for r in range(3):
+                for c in range(4):
+                    out[i, k, r, c] = X[bodies[k], r, c]
+            out[i, k, 3, 3] = 1.0
+    return out
+
+
+@njit(parallel=True, cache=True)
+def forward_each(X_WH, angles, parent, column, A, body):
+    """Poses (n, 4, 4) of body body[i] of configuration i, as forward_batch computes them."""
+    n = X_WH.shape[0]
+    n_bodies = parent.shape[0] + 1
+    out = np.zeros((n, 4, 4))
+    for i in prange(n):
+        X = np.empty((n_bodies, 3, 4))
+        _forward(X_WH[i], angles[i], parent, column, A, X)
+        for r in range(3):
+            for c in range(4):
+                out[i, r, c] = X[body[i], r, c]
+        out[i, 3, 3] = 1.0
+    return out
+
+
 @njit(inline="always", cache=True)
 def _moved(X, c):
     """(x, y, z) of the point c (first 3 entries) moved by the pose X (3x4 view)."""
@@ -355,12 +389,31 @@ def score_poses(p, q, link, g_origin, g_dims, g_cell, g_off, starts, kp, kq, klw
     return out
 
 
+@njit(inline="always", cache=True)
+def _share_of(j, n, T, per):
+    """(share, offset) of item j of a range of n * per items split into T contiguous shares, the
+    first n % T of them (n // T + 1) * per long and the rest (n // T) * per, as prange splits it."""
+    q, r = n // T, n % T
+    first = r * (q + 1) * per
+    if j < first:
+        return j // ((q + 1) * per), j % ((q + 1) * per)
+    return r + (j - first) // (q * per), (j - first) % (q * per)
+
+
+@njit(inline="always", cache=True)
+def _strided(j, n, T):
+    """The candidate of item j (of n) in a range split into T shares (_share_of) that each hold
+    every T-th candidate: share s holds s, s + T, s + 2T, ..."""
+    share, offset = _share_of(j, n, T, 1)
+    return share + T * offset
+
+
 @njit(parallel=True, fastmath=True, cache=True)
 def score_batch(
     X_WH, angles, parent, column, A,
     link_body, g_origin, g_dims, g_cell, g_off, starts, kp, kq, klw, consts,
     probe_c, probe_r, run_body, run_start, run_sphere, s_origin, s_h, s_dims, s_val, b_val, b_dims, block, table_z,
-    probe_r_table,
+    probe_r_table, threads,
 ):  # fmt: skip
     """Per-link log query densities (n, L), the probes' penetration depth into the object (n,) and
     their depth below the table top (n,), each summed over probes (m).
@@ -369,7 +422,9 @@ def score_batch(
     centres in their bodies' frames, in runs of one body each: run_body (R,), the runs' first probes
     run_start (R + 1,), their bounding spheres run_sphere (R, 4) (centre in the body's frame, radius);
     probe_r the radii against the object, probe_r_table against the table; b_val, b_dims the voxel
-    field's minima over blocks of `block` voxels a side (SignedDistanceGrid.block_minima).
+    field's minima over blocks of `block` voxels a side (SignedDistanceGrid.block_minima); threads the
+    number of shares the candidates are dealt into (numba's thread count; any count gives the same
+    values).
     """
     n = X_WH.shape[0]
     # The voxel field's box: a probe outside it reads +inf.
@@ -383,7 +438,12 @@ def score_batch(
     pose = np.empty((n, n_links, 7))
     depth = np.zeros(n)
     table = np.zeros(n)
-    for i in prange(n):
+    # Each thread's share of a range (prange splits it evenly) holds every T-th candidate (T
+    # threads): the candidates come sorted by score, and the best lie nearest the object, where the
+    # probes read the voxel field and the links visit the most kernels.
+    T = max(min(threads, n), 1)
+    for j in prange(n):
+        i = _strided(j, n, T)
         X = np.empty((n_bodies, 3, 4))
         _forward(X_WH[i], angles[i], parent, column, A, X)
         for link in range(n_links):
@@ -419,9 +479,13 @@ def score_batch(
         depth[i] = d
         table[i] = b
     per_link = np.empty((n, n_links))
+    # Link-major within each thread's candidates, so that a thread reads one link's kernels (hundreds
+    # of kB) for many candidates in a row, while its share holds every link: the links' costs differ
+    # tenfold (a palm visits a few kernels, a distal link hundreds).
     for j in prange(n * n_links):
-        # Link-major, so that a thread reads one link's kernels (hundreds of kB) for many candidates in a row.
-        link, i = j // n, j % n
+        share, rest = _share_of(j, n, T, n_links)
+        width = n // T + (1 if share < n % T else 0)
+        link, i = rest // width, share + T * (rest % width)
         per_link[i, link] = _link_log_density(
             pose[i, link, 0], pose[i, link, 1], pose[i, link, 2],
             pose[i, link, 3], pose[i, link, 4], pose[i, link, 5], pose[i, link, 6], link,

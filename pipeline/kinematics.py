@@ -139,17 +139,20 @@ class HandKinematics:
 
         X_WH: (n, 4, 4) poses of the hand-base frame in world; q: (n, n_actuated) actuated joints.
         """
-        X_WH = np.asarray(X_WH, float)
+        X_WH, full = self._batch(X_WH, q)
+        # X_PC(q) = X_PF R(q) X_MC with R = I + sin(q) K + (1 - cos(q)) K^2 (Rodrigues), so each
+        # joint's transform is a fixed combination A0 + sin A1 + (1 - cos) A2: one product a step,
+        # in a compiled loop over configurations (pipeline._compiled).
+        return _compiled.forward_batch(X_WH, full, *self.tables)
+
+    def _batch(self, X_WH: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(X_WH (n, 4, 4), every driven joint (n, F)) contiguous, as the compiled loops read them."""
+        X_WH = np.ascontiguousarray(X_WH, float)
         q = np.atleast_2d(np.asarray(q, float))
         n = X_WH.shape[0]
         if q.shape != (n, self.n_actuated):
             raise ValueError(f"q has shape {q.shape}, expected ({n}, {self.n_actuated})")
-        # X_PC(q) = X_PF R(q) X_MC with R = I + sin(q) K + (1 - cos(q)) K^2 (Rodrigues), so each
-        # joint's transform is a fixed combination A0 + sin A1 + (1 - cos) A2: one product a step,
-        # in a compiled loop over configurations (pipeline._compiled).
-
-        full = np.ascontiguousarray(self.full_joints(q))
-        return _compiled.forward_batch(np.ascontiguousarray(X_WH), full, *self.tables)
+        return X_WH, np.ascontiguousarray(self.full_joints(q))
 
     @property
     def tables(self) -> tuple:
@@ -164,7 +167,15 @@ class HandKinematics:
 
     def links(self, X_WH: np.ndarray, q: np.ndarray) -> np.ndarray:
         """Returns X_WL: (n, L, 4, 4) poses in world of the description's links H_i."""
-        return self.forward(X_WH, q)[:, self.link_indices]
+        X_WH, full = self._batch(X_WH, q)
+        return _compiled.forward_select(X_WH, full, *self.tables, np.asarray(self.link_indices, np.int64))
+
+    def link_each(self, X_WH: np.ndarray, q: np.ndarray, link: np.ndarray) -> np.ndarray:
+        """Returns X_WL: (n, 4, 4) the pose in world of link H_{link[i]} (an index into the
+        description's links) of configuration i: links(X_WH, q)[arange(n), link], without the others."""
+        X_WH, full = self._batch(X_WH, q)
+        body = np.asarray(self.link_indices, np.int64)[np.asarray(link, np.int64)]
+        return _compiled.forward_each(X_WH, full, *self.tables, np.ascontiguousarray(body))
 
 
 def make_hand_plant(hand: HandDescription):

@@ -17,6 +17,7 @@ more: no candidate returned has a link below it, closed or opened to the pre-sha
 
 import dataclasses
 
+import numba
 import numpy as np
 from scipy import ndimage
 from scipy.spatial.transform import Rotation
@@ -408,7 +409,7 @@ class CompiledScorer:
             self.probe_c, self.probe_r if densities else self.probe_r_approach, self.run_body, self.run_start,
             self.run_sphere,
             *sdf,
-            float(table_z), self.probe_r_table,
+            float(table_z), self.probe_r_table, numba.get_num_threads(),
         )  # fmt: skip
 
 
@@ -502,7 +503,7 @@ def penetration(problem: Problem, X_WL: np.ndarray) -> np.ndarray:
 
 def _wrist_from_link(kin, link_index: np.ndarray, X_WL: np.ndarray, q: np.ndarray) -> np.ndarray:
     """Returns X_WH (n, 4, 4) that puts link link_index[i] at X_WL[i] with joints q[i]."""
-    X_HL = kin.links(np.tile(np.eye(4), (len(q), 1, 1)), q)[np.arange(len(q)), link_index]
+    X_HL = kin.link_each(np.tile(np.eye(4), (len(q), 1, 1)), q, link_index)
     return X_WL @ np.linalg.inv(X_HL)
 
 

@@ -23,6 +23,17 @@ def test_fk_matches_drake_on_random_configurations(hand, hand_plant, kin, rng):
     assert np.abs(ours - ref).max() < 1e-9
 
 
+def test_link_poses_are_the_full_batchs_bit_for_bit(kin, rng):
+    # links() and link_each() write out only the bodies asked for; the arithmetic is forward()'s.
+    X_WH, q = random_configurations(kin, 40, rng)
+    every = kin.forward(X_WH, q)
+    assert np.array_equal(kin.links(X_WH, q), every[:, kin.link_indices])
+    link = rng.integers(0, len(kin.link_indices), len(q))
+    each = kin.link_each(X_WH, q, link)
+    assert each.shape == (len(q), 4, 4)
+    assert np.array_equal(each, every[np.arange(len(q)), np.asarray(kin.link_indices)[link]])
+
+
 def test_coupled_distal_follows_middle(kin):
     q = np.zeros((1, kin.n_actuated))
     full = kin.full_joints(q + 0.3)

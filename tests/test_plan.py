@@ -180,6 +180,26 @@ def test_fused_score_matches_the_densities_and_the_probes(handle_problem):
     assert (depth > 0).mean() > 0.05  # initial samples often collide
 
 
+@pytest.mark.parametrize("shares", [1, 2, 3, 7])
+def test_the_fused_score_is_the_same_however_the_candidates_are_shared_out(handle_problem, shares, monkeypatch):
+    """score_batch deals every thread every shares-th candidate and every link; whatever the count
+    (here more shares than threads, and 401 candidates, which no count but 1 divides), each
+    candidate's terms are the ones a single share computes, bit for bit."""
+    import numba
+
+    from pipeline.optimise import initialise
+
+    problem, _ = handle_problem
+    X_WH, q = initialise(problem, 401, np.random.default_rng(5))
+    full = problem.kin.full_joints(q)
+    monkeypatch.setattr(numba, "get_num_threads", lambda: 1)
+    ref = problem.scorer(X_WH, full, problem.config.table_z)
+    monkeypatch.setattr(numba, "get_num_threads", lambda: shares)
+    got = problem.scorer(X_WH, full, problem.config.table_z)
+    for a, b in zip(ref, got, strict=True):
+        assert np.array_equal(a, b)
+
+
 def test_the_compiled_proposal_is_the_numpy_one(handle_problem):
     """perturb (one compiled pass) against the same step written in numpy, from one Generator state:
     the wrist's normal step, its vMF turn in the world frame, the joints' step clamped."""
