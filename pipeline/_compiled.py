@@ -128,35 +128,19 @@ def forward_batch(X_WH, angles, parent, column, A):
 
 @njit(parallel=True, cache=True)
 def forward_select(X_WH, angles, parent, column, A, bodies):
-    """Poses (n, K, 4, 4) of the bodies `bodies` (K,) alone, as forward_batch computes them: the
-    batch's other bodies are never written out (20,000 configurations of 21 bodies are 54 MB)."""
+    """Poses (n, K, 4, 4) of the bodies bodies[i] (n, K) of each configuration i alone, as forward_batch
+    computes them: the others are never written out (20,000 configurations of 21 bodies are 54 MB)."""
     n = X_WH.shape[0]
     n_bodies = parent.shape[0] + 1
-    out = np.zeros((n, bodies.shape[0], 4, 4))
+    out = np.zeros((n, bodies.shape[1], 4, 4))
     for i in prange(n):
         X = np.empty((n_bodies, 3, 4))
         _forward(X_WH[i], angles[i], parent, column, A, X)
-        for k in range(bodies.shape[0]):
+        for k in range(bodies.shape[1]):
             for r in range(3):
                 for c in range(4):
-                    out[i, k, r, c] = X[bodies[k], r, c]
+                    out[i, k, r, c] = X[bodies[i, k], r, c]
             out[i, k, 3, 3] = 1.0
-    return out
-
-
-@njit(parallel=True, cache=True)
-def forward_each(X_WH, angles, parent, column, A, body):
-    """Poses (n, 4, 4) of body body[i] of configuration i, as forward_batch computes them."""
-    n = X_WH.shape[0]
-    n_bodies = parent.shape[0] + 1
-    out = np.zeros((n, 4, 4))
-    for i in prange(n):
-        X = np.empty((n_bodies, 3, 4))
-        _forward(X_WH[i], angles[i], parent, column, A, X)
-        for r in range(3):
-            for c in range(4):
-                out[i, r, c] = X[body[i], r, c]
-        out[i, 3, 3] = 1.0
     return out
 
 

@@ -168,14 +168,15 @@ class HandKinematics:
     def links(self, X_WH: np.ndarray, q: np.ndarray) -> np.ndarray:
         """Returns X_WL: (n, L, 4, 4) poses in world of the description's links H_i."""
         X_WH, full = self._batch(X_WH, q)
-        return _compiled.forward_select(X_WH, full, *self.tables, np.asarray(self.link_indices, np.int64))
+        bodies = np.broadcast_to(np.asarray(self.link_indices, np.int64), (len(full), len(self.link_indices)))
+        return _compiled.forward_select(X_WH, full, *self.tables, np.ascontiguousarray(bodies))
 
     def link_each(self, X_WH: np.ndarray, q: np.ndarray, link: np.ndarray) -> np.ndarray:
         """Returns X_WL: (n, 4, 4) the pose in world of link H_{link[i]} (an index into the
         description's links) of configuration i: links(X_WH, q)[arange(n), link], without the others."""
         X_WH, full = self._batch(X_WH, q)
         body = np.asarray(self.link_indices, np.int64)[np.asarray(link, np.int64)]
-        return _compiled.forward_each(X_WH, full, *self.tables, np.ascontiguousarray(body))
+        return _compiled.forward_select(X_WH, full, *self.tables, np.ascontiguousarray(body[:, None]))[:, 0]
 
 
 def make_hand_plant(hand: HandDescription):
