@@ -219,20 +219,13 @@ def perceived_object(
     rng: np.random.Generator,
     mass_kg: float | None = None,
     n_WO: np.ndarray | None = None,
-) -> tuple[str, np.ndarray] | None:
-    """Writes the perceived object (its convex parts and an SDF of one free body) into `folder`;
-    returns (the SDF file's path, X_WF (4, 4): where its frame stands when the body stands where it
-    was perceived), or None when nothing solid was perceived. mass_kg: the object's nominal mass
-    (None: the cloud's hull volume times config.density); the inertia is the hull's, scaled to that
-    mass. n_WO: the cloud's outward normals (m, 3), with which no part stands more than
-    config.bulge proud of the perceived surface (None: config.parts parts as k-means cuts them).
-
-    The frame is at the centre of mass of the cloud's convex hull, axes the world's: the judge's
-    rule reads an object's height at its frame, and the protocol puts that at the object's centre.
-    Read anywhere else, a grasp that lets the object turn in the hand reads higher or lower by the
-    turn (measured: a sugar box lying flat, pinched off its centre by the Allegro, swung upright in
-    the lift; the true box rose 0.10 m, the perceived one, read at the world's origin 13 cm away,
-    0.21 m, and was verified)."""
+) -> str | None:
+    """Writes the perceived object (its convex parts and an SDF of one free body whose frame is the
+    world's, so that it starts where it was perceived) into `folder`; returns the SDF file's path,
+    or None when nothing solid was perceived. mass_kg: the object's nominal mass (None: the cloud's
+    hull volume times config.density); the inertia is the hull's, scaled to that mass. n_WO: the
+    cloud's outward normals (m, 3), with which no part stands more than config.bulge proud of the
+    perceived surface (None: config.parts parts as k-means cuts them)."""
     parts = perceived_parts(grid, p_WO, partial, config.parts, rng, n_WO, config.bulge, config.max_parts)
     if not parts:
         return None
@@ -245,16 +238,14 @@ def perceived_object(
     mass = float(mass_kg) if mass_kg else float(hull.volume * config.density)
     com = np.asarray(hull.center_mass)
     inertia = np.asarray(hull.moment_inertia) * (mass / hull.mass)
-    X_WF = np.eye(4)
-    X_WF[:3, 3] = com
     uris = []
     for k, part in enumerate(parts):
-        part.apply_translation(-com).export(Path(folder) / f"part_{k:02d}.obj")
+        part.export(Path(folder) / f"part_{k:02d}.obj")
         uris.append(f"part_{k:02d}.obj")
-    hull.copy().apply_translation(-com).export(Path(folder) / "visual.obj")
+    hull.export(Path(folder) / "visual.obj")
     path = Path(folder) / "perceived.sdf"
-    path.write_text(object_sdf("perceived", mass, np.zeros(3), inertia, "visual.obj", uris))
-    return str(path), X_WF
+    path.write_text(object_sdf("perceived", mass, com, inertia, "visual.obj", uris))
+    return str(path)
 
 
 def slid_off(result, grip_force_n: float) -> bool:
@@ -470,8 +461,7 @@ class Verifier:
         n_WO: the cloud's outward normals (m, 3), for parts that follow a curved wall (perceived_object)."""
         cfg = scenario.planning.verify
         self._tmp = tempfile.TemporaryDirectory(prefix="grasp-transfer-verify-")
-        made = perceived_object(grid, p_WO, partial, cfg, Path(self._tmp.name), rng, mass_kg, n_WO)
-        self.sdf, X_WF = made if made is not None else (None, np.eye(4))
+        self.sdf = perceived_object(grid, p_WO, partial, cfg, Path(self._tmp.name), rng, mass_kg, n_WO)
         judge = scenario.evaluation
         self.scenario, self.lift = scenario, None
         if cfg.lift_m is not None:
@@ -488,8 +478,6 @@ class Verifier:
         X_off = pose_offset(rng, *cfg.pose_noise, centre)
         last = len(self.physics) - 1
         self.X_WP = [X_off if (last - k) % 2 == 0 else np.linalg.inv(X_off) for k in range(len(self.physics))]
-        # Where the perceived body's frame stands in each physics (perceived_object's X_WF, offset).
-        self.X_WF = [X_WP @ X_WF for X_WP in self.X_WP]
         self.hold_s = cfg.hold_s
         self.self_contact = cfg.self_contact
         self.workers = verification_workers(cfg)
@@ -515,13 +503,13 @@ class Verifier:
         pending = {}
         workers = _workers(self.workers) if self.workers and _cores_free(self.busy_load) else []
         for k, worker in enumerate(workers, start=1):
-            job_id = worker.submit(type(self.scenario), self._yaml, self.sdf, self.X_WF[k], short, self.physics[k])
+            job_id = worker.submit(type(self.scenario), self._yaml, self.sdf, self.X_WP[k], short, self.physics[k])
             if job_id is not None:
                 pending[k] = (worker, job_id)
         try:
             held = 0.0
-            for k, (physics, X_WF) in enumerate(zip(self.physics, self.X_WF, strict=True)):
-                r = self._result(pending.pop(k, None), short, physics, X_WF)
+            for k, (physics, X_WP) in enumerate(zip(self.physics, self.X_WP, strict=True)):
+                r = self._result(pending.pop(k, None), short, physics, X_WP)
                 if r is None:
                     return held
                 self.approach_force_n = max(self.approach_force_n or 0.0, r.approach_force_n)
@@ -535,9 +523,9 @@ class Verifier:
             for worker, job_id in pending.values():
                 worker.abandon(job_id)
 
-    def _result(self, job, plan, physics, X_WF):
-        """The LiftResult of one physics with the perceived body's frame at X_WF (from its worker's
-        job, else simulated here), None when the simulation failed."""
+    def _result(self, job, plan, physics, X_WP):
+        """The LiftResult of one physics (from its worker's job, else simulated here), None when
+        the simulation failed."""
         if job is not None:
             worker, job_id = job
             r = worker.result(job_id)
@@ -547,7 +535,7 @@ class Verifier:
             # simulated here.
         try:
             return execute_plan(
-                self.scenario, self.sdf, X_WF, plan, record=False, physics=physics, stop_when_lost=True
+                self.scenario, self.sdf, X_WP, plan, record=False, physics=physics, stop_when_lost=True
             ).result
         except RuntimeError:
             return None

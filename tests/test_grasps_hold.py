@@ -465,7 +465,7 @@ def test_the_perceived_model_weighs_the_nominal_mass_when_the_robot_is_told_it(t
 
     def mass(folder, **kw):
         folder.mkdir()
-        sdf, _ = perceived_object(grid, features.p, False, cfg, folder, np.random.default_rng(1), **kw)
+        sdf = perceived_object(grid, features.p, False, cfg, folder, np.random.default_rng(1), **kw)
         return float(ET.parse(sdf).getroot().find(".//inertial/mass").text)
 
     assert mass(tmp_path / "told", mass_kg=model.mass) == pytest.approx(model.mass)
